@@ -1,0 +1,68 @@
+"""Input checks shared by every fitting routine: each failure names what was wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def check_positive(value: float, name: str) -> float:
+    """A finite, strictly positive scalar."""
+    value = float(value)
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value}")
+    return value
+
+
+def check_samples(t, Y, *, min_samples: int = 2, name: str = "Y") -> tuple[np.ndarray, np.ndarray]:
+    """Validate demonstration samples: time (T,) and values (T,) or (T, n) → (t, Y (T, n)).
+
+    Raises ValueError for wrong shapes, NaN/inf, zero duration, time that is not strictly
+    increasing, and fewer samples than ``min_samples`` (e.g. the number of kernels).
+    """
+    t = np.asarray(t, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    if t.ndim != 1:
+        raise ValueError(f"time must be a 1-D array, got shape {t.shape}")
+    if Y.ndim == 1:
+        Y = Y[:, None]
+    if Y.ndim != 2:
+        raise ValueError(f"{name} must have shape (T,) or (T, n_dof), got shape {Y.shape}")
+    if Y.shape[0] != t.shape[0]:
+        raise ValueError(
+            f"{name} has {Y.shape[0]} samples but time has {t.shape[0]}; "
+            f"{name} must have shape (T, n_dof) with T = len(t)"
+        )
+    if Y.shape[1] == 0:
+        raise ValueError(f"{name} has no degrees of freedom (shape {Y.shape})")
+    if not np.all(np.isfinite(t)):
+        raise ValueError(f"time contains NaN or inf at index {int(np.flatnonzero(~np.isfinite(t))[0])}")
+    bad = ~np.isfinite(Y)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise ValueError(f"{name} contains NaN or inf (first at sample {row}, DOF {col})")
+    if t.shape[0] < min_samples:
+        raise ValueError(
+            f"{t.shape[0]} samples are too few: at least {min_samples} are needed "
+            f"(one per kernel of the basis); record more samples or use fewer kernels"
+        )
+    if np.all(t == t[0]):
+        raise ValueError("the demonstration has zero duration (all time stamps are equal)")
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        i = int(np.flatnonzero(steps <= 0)[0])
+        raise ValueError(
+            f"time must be strictly increasing: t[{i + 1}] = {t[i + 1]} follows t[{i}] = {t[i]}"
+        )
+    return t, Y
+
+
+def check_matching(Y: np.ndarray, other, name: str) -> np.ndarray:
+    """An array of derivatives that must have Y's shape and be finite."""
+    other = np.asarray(other, dtype=float)
+    if other.ndim == 1:
+        other = other[:, None]
+    if other.shape != Y.shape:
+        raise ValueError(f"{name} must have the shape of the positions {Y.shape}, got {other.shape}")
+    if not np.all(np.isfinite(other)):
+        raise ValueError(f"{name} contains NaN or inf")
+    return other

@@ -1,0 +1,297 @@
+"""The DMP family: formulations with the papers' constants, learned primitives, and an exact
+open-loop rollout in numpy (no Drake dependency).
+
+Transformation system, all formulations (tempo ν = 1/τ or Ω, see ``phase``):
+
+    ż = ν (α_z (β_z (g − y) − z) + f(phase)),          seed 000 eq (1), seed 001 eqs (10), (19)
+    ẏ = ν z + u,                                       seed 000 eqs (2)-(3), seed 001 eq (11)
+
+with the coupling term u = 0 in open loop. The forcing term is a normalised weighted sum of
+kernels (``bases``) times a formulation-specific scale:
+
+    ``goal``      f = Σ w ψ(s) / Σ ψ(s) · s (g − y0)     seed 003 eq (8), Ijspeert et al. 2013
+    ``phase``     f = Σ w ψ(s) / Σ ψ(s) · s              seed 001 eq (12)
+    ``amplitude`` f = Σ w Γ(φ) / Σ Γ(φ) · r              seed 001 eq (17)
+    ``none``      f = Σ w ψ / Σ ψ                        seed 004 eq (13); seed 000 eq (12)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+from scipy.linalg import expm
+from scipy.signal import lfilter, ss2tf
+
+from .bases import Basis, DiscretePeriodicBasis
+from .phase import DiscretePeriodicPhaseParams, discrete_phase, dp_phase, periodic_phase
+
+Kind = Literal["discrete", "periodic", "discrete_periodic"]
+Scale = Literal["goal", "phase", "amplitude", "none"]
+
+
+@dataclass(frozen=True)
+class DmpFormulation:
+    """One DMP formulation: its constants and how its forcing term is built.
+
+    ``kernel_width`` is the von Mises width h for periodic formulations (unused otherwise);
+    ``n_discrete_kernels`` and ``dp_phase`` are used by the discrete-periodic one only.
+    """
+
+    name: str
+    kind: Kind
+    alpha_z: float
+    beta_z: float
+    n_kernels: int
+    scale: Scale
+    alpha_s: float = 0.0
+    kernel_width: float = 0.0
+    amplitude: float = 1.0
+    n_discrete_kernels: int = 0
+    dp_phase: DiscretePeriodicPhaseParams = field(default_factory=DiscretePeriodicPhaseParams)
+    reference: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("discrete", "periodic", "discrete_periodic"):
+            raise ValueError(f"unknown DMP kind {self.kind!r}")
+        if self.scale not in ("goal", "phase", "amplitude", "none"):
+            raise ValueError(f"unknown forcing scale {self.scale!r}")
+        if not (self.alpha_z > 0 and self.beta_z > 0):
+            raise ValueError(f"alpha_z and beta_z must be > 0, got {self.alpha_z}, {self.beta_z}")
+        if self.n_kernels < 2:
+            raise ValueError(f"n_kernels must be at least 2, got {self.n_kernels}")
+        if self.kind == "discrete" and not self.alpha_s > 0:
+            raise ValueError(f"a discrete formulation needs alpha_s > 0, got {self.alpha_s}")
+        if self.kind == "periodic" and not self.kernel_width > 0:
+            raise ValueError(f"a periodic formulation needs kernel_width > 0, got {self.kernel_width}")
+        if self.kind == "discrete_periodic" and self.n_discrete_kernels < 2:
+            raise ValueError("a discrete-periodic formulation needs n_discrete_kernels >= 2")
+        if self.kind != "discrete" and self.scale in ("goal", "phase"):
+            raise ValueError(f"scale {self.scale!r} needs the discrete phase s")
+
+    @property
+    def phase_dim(self) -> int:
+        return 2 if self.kind == "discrete_periodic" else 1
+
+
+PRESETS: dict[str, DmpFormulation] = {
+    # Seed 003 eq (8) with 20 kernels per dimension (its Section 4). The seed gives no α's;
+    # α_z = 25, β_z = α_z/4 are Ijspeert et al. 2013's, α_s = 4.6 makes s(τ) = 1 %.
+    "ijspeert2013": DmpFormulation(
+        "ijspeert2013", "discrete", 25.0, 6.25, 20, "goal", alpha_s=4.6,
+        reference="seed 003 eqs (5)-(11); Ijspeert et al. 2013"),
+    # Seed 001 eqs (10)-(14), "α_z = 48, β_z = α_z/4, α_s = 2 and L_d = 30".
+    "denisa2016_discrete": DmpFormulation(
+        "denisa2016_discrete", "discrete", 48.0, 12.0, 30, "phase", alpha_s=2.0,
+        reference="seed 001 eqs (10)-(16)"),
+    # Seed 001 eqs (17)-(21), "L_p = 30 and h_b = 2.5 L_p", amplitude r.
+    "denisa2016_periodic": DmpFormulation(
+        "denisa2016_periodic", "periodic", 48.0, 12.0, 30, "amplitude", kernel_width=75.0,
+        reference="seed 001 eqs (17)-(21)"),
+    # Seed 004 eqs (11)-(13): α_z = 50, β_z = 12.5, c_i = 2πi/N, h_i = 1 (N not given: 25).
+    "ball_swapping_rhythmic": DmpFormulation(
+        "ball_swapping_rhythmic", "periodic", 50.0, 12.5, 25, "none", kernel_width=1.0,
+        reference="seed 004 eqs (11)-(13)"),
+    # Seed 000 eqs (1)-(2), (10)-(16): α_z = 4 β_z is all the paper fixes; we take seed 001's
+    # α_z = 48 (same lab) and N = M = 30 kernels. Phase constants are the paper's.
+    "gams2015_dp": DmpFormulation(
+        "gams2015_dp", "discrete_periodic", 48.0, 12.0, 30, "none", n_discrete_kernels=30,
+        reference="seed 000 eqs (1)-(2), (10)-(16)"),
+}
+
+
+def formulation(spec: str | DmpFormulation, **overrides) -> DmpFormulation:
+    """A formulation by preset name (or the given one), with fields overridden, e.g.
+    ``formulation("denisa2016_periodic", n_kernels=50, kernel_width=125.0)``."""
+    if isinstance(spec, str):
+        if spec not in PRESETS:
+            raise ValueError(f"unknown DMP formulation {spec!r}; presets: {sorted(PRESETS)}")
+        spec = PRESETS[spec]
+    elif not isinstance(spec, DmpFormulation):
+        raise TypeError(f"formulation must be a preset name or a DmpFormulation, got {spec!r}")
+    return replace(spec, **overrides) if overrides else spec
+
+
+def forcing_phase_scale(form: DmpFormulation, phase: np.ndarray) -> np.ndarray:
+    """The phase-dependent factor of the forcing term (s, r or 1) at phase samples → (T, 1)."""
+    phase = np.asarray(phase, dtype=float).reshape(-1, form.phase_dim)
+    if form.scale in ("goal", "phase"):
+        return phase[:, :1]
+    value = form.amplitude if form.scale == "amplitude" else 1.0
+    return np.full((phase.shape[0], 1), value)
+
+
+@dataclass(frozen=True)
+class DmpTrajectory:
+    """Samples of a rollout: time (T,), position/velocity/acceleration (T, n), phase (T, p)."""
+
+    t: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    phase: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class DmpPrimitive:
+    """A learned DMP: formulation, basis, weights (K, n) and its nominal start, goal and tempo.
+
+    ``phase0`` is the initial phase (s0, φ0 or (r_init, φ_init)); ``tempo`` is ν = 1/τ or Ω;
+    ``duration`` is the demonstrated duration (the discrete part T_d for a DP-DMP).
+    Conditioning methods (``with_goal``, ``with_tempo``, ``with_start``) return new primitives.
+    """
+
+    formulation: DmpFormulation
+    basis: Basis
+    weights: np.ndarray
+    y0: np.ndarray
+    goal: np.ndarray
+    tempo: float
+    phase0: np.ndarray
+    duration: float
+    ydot0: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        w = np.asarray(self.weights, dtype=float)
+        if w.ndim != 2 or w.shape[0] != self.basis.size:
+            raise ValueError(f"weights must have shape ({self.basis.size}, n_dof), got {w.shape}")
+        object.__setattr__(self, "weights", w)
+        for name in ("y0", "goal"):
+            v = np.asarray(getattr(self, name), dtype=float).reshape(-1)
+            if v.shape != (w.shape[1],):
+                raise ValueError(f"{name} must have {w.shape[1]} entries, got {v.shape}")
+            object.__setattr__(self, name, v)
+        ydot0 = np.zeros(w.shape[1]) if self.ydot0 is None else np.asarray(self.ydot0, float)
+        object.__setattr__(self, "ydot0", ydot0.reshape(w.shape[1]))
+        object.__setattr__(self, "phase0", np.asarray(self.phase0, float).reshape(-1))
+        if not self.tempo > 0:
+            raise ValueError(f"tempo (1/tau or Omega) must be > 0, got {self.tempo}")
+
+    # --- conditioning ------------------------------------------------------------------------
+    @property
+    def n_dof(self) -> int:
+        return self.weights.shape[1]
+
+    @property
+    def tau(self) -> float:
+        """τ = 1/ν (for periodic primitives the period is 2π τ)."""
+        return 1.0 / self.tempo
+
+    def with_goal(self, goal: np.ndarray) -> "DmpPrimitive":
+        return replace(self, goal=np.asarray(goal, dtype=float))
+
+    def with_start(self, y0: np.ndarray, ydot0: np.ndarray | None = None) -> "DmpPrimitive":
+        return replace(self, y0=np.asarray(y0, dtype=float), ydot0=ydot0)
+
+    def with_tempo(self, tempo: float) -> "DmpPrimitive":
+        return replace(self, tempo=float(tempo))
+
+    # --- forcing term ------------------------------------------------------------------------
+    def phase_scale(self, phase: np.ndarray) -> np.ndarray:
+        """The factor of the forcing term that depends on the phase, shape (T, 1)."""
+        return forcing_phase_scale(self.formulation, phase)
+
+    def goal_scale(self, goal: np.ndarray | None = None) -> np.ndarray:
+        """(g − y0) for the goal-scaled formulation, ones otherwise, shape (n,)."""
+        if self.formulation.scale != "goal":
+            return np.ones(self.n_dof)
+        return (self.goal if goal is None else np.asarray(goal, float)) - self.y0
+
+    def forcing(self, phase: np.ndarray, goal: np.ndarray | None = None) -> np.ndarray:
+        """f at phase samples (T, phase_dim) → (T, n)."""
+        features = self.basis.normalized(phase) * self.phase_scale(phase)
+        return (features @ self.weights) * self.goal_scale(goal)
+
+    # --- open-loop rollout -------------------------------------------------------------------
+    def phase_at(self, t: np.ndarray, tempo: float | None = None) -> np.ndarray:
+        """Open-loop phase at times t ≥ 0 after the start, shape (T, phase_dim)."""
+        nu = self.tempo if tempo is None else tempo
+        t = np.asarray(t, dtype=float)
+        kind = self.formulation.kind
+        if kind == "discrete":
+            return discrete_phase(t, nu, self.formulation.alpha_s, self.phase0[0])[:, None]
+        if kind == "periodic":
+            return periodic_phase(t, nu, self.phase0[0])[:, None]
+        return dp_phase(t, self.phase0[0], self.phase0[1], nu, self.formulation.dp_phase)
+
+    def rollout(self, duration: float | None = None, dt: float = 1e-3, *,
+                goal: np.ndarray | None = None, tempo: float | None = None,
+                y0: np.ndarray | None = None, ydot0: np.ndarray | None = None) -> DmpTrajectory:
+        """Integrate the primitive open loop (u = 0) from its start for ``duration`` seconds.
+
+        Exact for a forcing term that is linear between samples: the phase has a closed form
+        (or a 1e-12 reference for r of the DP phase), f is evaluated at all samples at once, and
+        the linear transformation system is advanced by its first-order-hold discretisation,
+        run as an IIR filter (``scipy.signal.lfilter``) over all samples and DOFs.
+        """
+        nu = self.tempo if tempo is None else float(tempo)
+        if not nu > 0:
+            raise ValueError(f"tempo must be > 0, got {nu}")
+        if duration is None:
+            duration = self.duration * self.tempo / nu  # the demonstrated length, rescaled
+        if not (duration > 0 and dt > 0):
+            raise ValueError(f"duration and dt must be > 0, got {duration}, {dt}")
+        g = self.goal if goal is None else np.asarray(goal, dtype=float).reshape(self.n_dof)
+        y_start = self.y0 if y0 is None else np.asarray(y0, dtype=float).reshape(self.n_dof)
+        v_start = self.ydot0 if ydot0 is None else np.asarray(ydot0, float).reshape(self.n_dof)
+        n = int(round(duration / dt)) + 1
+        t = np.arange(n) * dt
+        phase = self.phase_at(t, nu)
+        f = self.forcing(phase, g)
+        x0 = np.vstack([y_start - g, v_start / nu])  # (2, n_dof): e = y − g, z = ẏ/ν
+        e, z = _linear_response(self.formulation.alpha_z, self.formulation.beta_z, nu, dt, x0, f)
+        y = g + e
+        zdot = nu * (self.formulation.alpha_z * (-self.formulation.beta_z * e - z) + f)
+        return DmpTrajectory(t, y, nu * z, nu * zdot, phase)
+
+
+def _linear_response(alpha_z: float, beta_z: float, nu: float, dt: float, x0: np.ndarray,
+                     f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Response of ė = ν z, ż = ν(−α_z β_z e − α_z z + f) to x0 and samples of f.
+
+    With f linear between samples (first-order hold), x_{k+1} = Φ x_k + B0 f_k + B1 f_{k+1}.
+    Substituting ξ_k = x_k − B1 f_k gives a strictly proper system whose zero-state response
+    is a 2nd-order IIR filter of f, plus the free response Φ^k ξ_0 = exp(A k dt) ξ_0.
+    """
+    a_mat = nu * np.array([[0.0, 1.0], [-alpha_z * beta_z, -alpha_z]])
+    b_vec = np.array([0.0, nu])
+    aug = np.zeros((4, 4))
+    aug[:2, :2] = a_mat * dt
+    aug[:2, 2] = b_vec * dt
+    aug[2, 3] = 1.0
+    m = expm(aug)
+    phi, gamma1, gamma2 = m[:2, :2], m[:2, 2], m[:2, 3]
+    b0, b1 = gamma1 - gamma2, gamma2
+    b_xi = phi @ b1 + b0
+    num, den = ss2tf(phi, b_xi[:, None], np.eye(2), np.zeros((2, 1)))
+    xi0 = x0 - np.outer(b1, f[0])  # (2, n_dof)
+    powers = _expm_2x2(a_mat, dt * np.arange(f.shape[0]))  # Φ^k = exp(A k dt), (T, 2, 2)
+    free = np.einsum("kij,jn->kin", powers, xi0)
+    e = lfilter(num[0], den, f, axis=0) + free[:, 0, :] + b1[0] * f
+    z = lfilter(num[1], den, f, axis=0) + free[:, 1, :] + b1[1] * f
+    return e, z
+
+
+def _expm_2x2(a_mat: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """exp(A t) for a 2×2 A at all ``times``, shape (T, 2, 2), in closed form.
+
+    exp(M) = e^µ [(cosh Δ − µ sinh Δ / Δ) I + (sinh Δ / Δ) M], µ = tr M / 2, Δ² = µ² − det M.
+    sinh Δ / Δ is evaluated as sinc(iΔ/π), which has no cancellation as Δ → 0, so the
+    critically damped DMPs (α_z = 4 β_z, Δ = 0) need no special case.
+    """
+    mu_c = np.trace(a_mat) / 2.0
+    delta_c = np.sqrt(complex(mu_c * mu_c - np.linalg.det(a_mat)))
+    t = np.asarray(times, dtype=float)
+    sinhc = np.sinc(1j * delta_c * t / np.pi).real * t  # sinh(Δ_c t)/Δ_c
+    cosh = np.cosh(delta_c * t).real
+    scale = np.exp(mu_c * t)
+    c_eye = scale * (cosh - mu_c * sinhc)
+    c_a = scale * sinhc
+    return c_eye[:, None, None] * np.eye(2) + c_a[:, None, None] * a_mat
+
+
+__all__ = [
+    "DmpFormulation", "DmpPrimitive", "DmpTrajectory", "PRESETS", "formulation",
+    "DiscretePeriodicBasis",
+]

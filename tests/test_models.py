@@ -1,0 +1,315 @@
+"""Tests for mpdrake.models: package resolution and the KUKA LWR-4 arm model."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+import pytest
+from pydrake.multibody.parsing import PackageMap, Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable, JointActuatorIndex
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from mpdrake.models import (
+    LWR4_URL,
+    MODELS_DIR,
+    add_lwr4,
+    add_mpdrake_package,
+    lwr4_home_position,
+    model_path,
+    model_url,
+)
+
+# Published / documented data (models/README.md), restated independently of
+# the generator so that a change there has to be made on purpose here too.
+DH_D = [0.3105, 0.0, 0.4, 0.0, 0.39, 0.0, 0.078]
+DH_ALPHA = np.pi / 2 * np.array([1, -1, -1, 1, 1, -1, 0])
+MASSES = [4.0, 4.0, 3.0, 2.7, 1.7, 1.8, 0.3]  # Gaz, Flacco, De Luca 2014
+EFFORT_LIMITS = [176.0, 176.0, 100.0, 100.0, 100.0, 38.0, 38.0]
+POSITION_LIMITS_DEG = [170, 120, 170, 120, 170, 120, 170]
+VELOCITY_LIMITS_DEG = [110, 110, 128, 128, 204, 184, 184]
+ROTOR_INERTIA = [3.5e-5] * 4 + [1.0e-5] * 3
+GEAR_RATIO = 160.0
+JOINTS = [f"lwr4_joint{i}" for i in range(1, 8)]
+LINKS = [f"lwr4_link{i}" for i in range(0, 8)]
+
+
+def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
+    """Standard DH: A = Rz(theta) Tz(d) Tx(a) Rx(alpha)."""
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    return np.array([
+        [ct, -st * ca, st * sa, a * ct],
+        [st, ct * ca, -ct * sa, a * st],
+        [0.0, sa, ca, d],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
+
+
+def dh_forward_kinematics(q: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    for qi, d, alpha in zip(q, DH_D, DH_ALPHA):
+        T = T @ dh_transform(qi, d, 0.0, alpha)
+    return T
+
+
+def make_plant(time_step: float = 0.0):
+    plant = MultibodyPlant(time_step=time_step)
+    parser = Parser(plant)
+    parser.SetStrictParsing()  # any parser warning (e.g. an ignored tag) fails
+    arm = add_lwr4(plant, parser=parser)
+    plant.Finalize()
+    return plant, arm
+
+
+@pytest.fixture(scope="module")
+def lwr4():
+    return make_plant()
+
+
+def actuators(plant):
+    return [plant.get_joint_actuator(JointActuatorIndex(i))
+            for i in range(plant.num_actuators())]
+
+
+def test_package_url_resolves():
+    package_map = PackageMap.MakeEmpty()
+    assert add_mpdrake_package(package_map) is package_map
+    add_mpdrake_package(package_map)  # idempotent
+    resolved = package_map.ResolveUrl(LWR4_URL)
+    assert resolved == str(MODELS_DIR / "lwr4" / "lwr4.sdf")
+    assert model_url("lwr4") == LWR4_URL
+    assert model_path("lwr4").is_file()
+
+
+def test_package_registration_on_parser_and_errors(tmp_path):
+    parser = Parser(MultibodyPlant(0.0))
+    add_mpdrake_package(parser)
+    assert parser.package_map().Contains("mpdrake")
+    with pytest.raises(TypeError, match="Parser or PackageMap"):
+        add_mpdrake_package(str(MODELS_DIR))
+    other = PackageMap.MakeEmpty()
+    other.Add("mpdrake", str(tmp_path))
+    with pytest.raises(ValueError, match="already registered"):
+        add_mpdrake_package(other)
+
+
+def test_sdf_is_up_to_date_with_generator():
+    path = MODELS_DIR / "lwr4" / "generate_lwr4.py"
+    if not path.is_file():
+        pytest.skip("generator not installed (non-editable install)")
+    spec = importlib.util.spec_from_file_location("generate_lwr4", path)
+    generator = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(generator)
+    assert generator.make_sdf() == (MODELS_DIR / "lwr4" / "lwr4.sdf").read_text(), (
+        "lwr4.sdf is stale: run python models/lwr4/generate_lwr4.py"
+    )
+
+
+def test_dimensions_and_actuators(lwr4):
+    plant, arm = lwr4
+    assert plant.num_positions() == 7
+    assert plant.num_velocities() == 7
+    assert plant.num_actuators() == 7
+    acts = actuators(plant)
+    assert [a.joint().name() for a in acts] == JOINTS
+    np.testing.assert_array_equal([a.effort_limit() for a in acts], EFFORT_LIMITS)
+    np.testing.assert_array_equal(plant.GetEffortUpperLimits(), EFFORT_LIMITS)
+
+
+def test_joint_limits_and_damping(lwr4):
+    plant, arm = lwr4
+    np.testing.assert_allclose(
+        plant.GetPositionUpperLimits(), np.deg2rad(POSITION_LIMITS_DEG), rtol=1e-12)
+    np.testing.assert_allclose(
+        plant.GetPositionLowerLimits(), -np.deg2rad(POSITION_LIMITS_DEG), rtol=1e-12)
+    np.testing.assert_allclose(
+        plant.GetVelocityUpperLimits(), np.deg2rad(VELOCITY_LIMITS_DEG), rtol=1e-12)
+    for name in JOINTS:
+        np.testing.assert_array_equal(
+            plant.GetJointByName(name, arm).default_damping_vector(), [0.1])
+
+
+def test_tcp_matches_dh_product_at_random_configurations(lwr4):
+    plant, arm = lwr4
+    context = plant.CreateDefaultContext()
+    tcp = plant.GetFrameByName("lwr4_tcp", arm)
+    rng = np.random.default_rng(20140601)
+    limits = np.deg2rad(POSITION_LIMITS_DEG)
+    for _ in range(25):
+        q = rng.uniform(-limits, limits)
+        plant.SetPositions(context, arm, q)
+        X = tcp.CalcPoseInWorld(context).GetAsMatrix4()
+        T = dh_forward_kinematics(q)
+        np.testing.assert_allclose(X[:3, 3], T[:3, 3], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(X[:3, :3], T[:3, :3], atol=1e-9, rtol=0)
+
+
+def test_straight_up_configuration(lwr4):
+    plant, arm = lwr4
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, arm, np.zeros(7))
+    p = plant.GetFrameByName("lwr4_tcp", arm).CalcPoseInWorld(context).translation()
+    np.testing.assert_allclose(p, [0.0, 0.0, 0.3105 + 0.4 + 0.39 + 0.078], atol=1e-12)
+    np.testing.assert_allclose(p[2], 1.1785, atol=1e-12)
+
+
+def test_masses_match_published_values(lwr4):
+    plant, arm = lwr4
+    masses = [plant.GetBodyByName(f"lwr4_link{i}", arm).default_mass() for i in range(1, 8)]
+    np.testing.assert_array_equal(masses, MASSES)
+    assert plant.GetBodyByName("lwr4_link0", arm).default_mass() == 2.0
+
+
+def test_spatial_inertias_are_physically_valid(lwr4):
+    plant, arm = lwr4
+    for name in LINKS:
+        M = plant.GetBodyByName(name, arm).default_spatial_inertia()
+        assert M.IsPhysicallyValid(), name
+        # Triangle inequality on the principal moments about the COM.
+        moments = np.sort(M.Shift(M.get_com()).CalcRotationalInertia()
+                          .CalcPrincipalMomentsOfInertia())
+        assert moments[0] > 0 and moments[0] + moments[1] >= moments[2], name
+
+
+def test_rotor_inertia_and_gear_ratio(lwr4):
+    plant, arm = lwr4
+    acts = actuators(plant)
+    np.testing.assert_array_equal([a.default_rotor_inertia() for a in acts], ROTOR_INERTIA)
+    np.testing.assert_array_equal([a.default_gear_ratio() for a in acts], [GEAR_RATIO] * 7)
+    reflected = GEAR_RATIO**2 * np.array(ROTOR_INERTIA)
+    assert np.all((reflected[:4] >= 0.5) & (reflected[:4] <= 1.5))
+    assert np.all(reflected[4:] < reflected[:4].min())
+    # The reflected inertia really enters the mass matrix diagonal.
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, arm, lwr4_home_position())
+    M_with = plant.CalcMassMatrix(context)
+    for a in acts:
+        a.SetRotorInertia(context, 0.0)
+    M_without = plant.CalcMassMatrix(context)
+    np.testing.assert_allclose(M_with - M_without, np.diag(reflected), atol=1e-12)
+
+
+def test_home_position_within_limits_and_non_singular(lwr4):
+    plant, arm = lwr4
+    q = lwr4_home_position()
+    assert q.shape == (7,)
+    assert np.all(q > plant.GetPositionLowerLimits())
+    assert np.all(q < plant.GetPositionUpperLimits())
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, arm, q)
+    J = plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kV, plant.GetFrameByName("lwr4_tcp", arm),
+        np.zeros(3), plant.world_frame(), plant.world_frame())
+    assert np.linalg.svd(J, compute_uv=False).min() > 1e-2
+
+
+def test_gravity_torques_at_home(lwr4):
+    plant, arm = lwr4
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, arm, lwr4_home_position())
+    # CalcGravityGeneralizedForces is the gravity *force*; holding needs -tau_g.
+    tau_hold = -plant.CalcGravityGeneralizedForces(context)
+    assert np.linalg.norm(tau_hold) > 1.0
+    assert abs(tau_hold[1]) > 5.0  # the shoulder carries the tilted arm
+    assert np.all(np.abs(tau_hold) < np.array(EFFORT_LIMITS))
+
+
+def test_two_arms_with_different_names():
+    plant = MultibodyPlant(time_step=1e-3)
+    left = add_lwr4(plant, model_name="left")
+    right = add_lwr4(plant, model_name="right", weld_base=False)
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("lwr4_link0", right))
+    plant.Finalize()
+    assert plant.GetModelInstanceName(left) == "left"
+    assert plant.GetModelInstanceName(right) == "right"
+    assert plant.num_positions() == 14 and plant.num_actuators() == 14
+    assert plant.GetJointByName("lwr4_joint4", left) != plant.GetJointByName("lwr4_joint4", right)
+
+
+def test_duplicate_name_and_foreign_parser_raise():
+    plant = MultibodyPlant(time_step=0.0)
+    add_lwr4(plant)
+    with pytest.raises(ValueError, match="'lwr4'"):
+        add_lwr4(plant)
+    with pytest.raises(ValueError, match="different MultibodyPlant"):
+        add_lwr4(plant, model_name="other", parser=Parser(MultibodyPlant(0.0)))
+
+
+def test_missing_model_raises_clear_error():
+    with pytest.raises(FileNotFoundError, match="no_such_robot"):
+        model_path("no_such_robot")
+    with pytest.raises(FileNotFoundError, match="no_such_robot"):
+        model_url("no_such_robot")
+
+
+@pytest.mark.parametrize("time_step", [0.0, 1e-3])
+def test_continuous_and_discrete_plants_finalize(time_step):
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
+    add_lwr4(plant)
+    plant.Finalize()
+    assert plant.time_step() == time_step
+    assert scene_graph.model_inspector().num_geometries() == 16  # visual + collision
+    # A few steps of dynamics, to show the model works in either mode.
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.01)
+    plant_context = plant.GetMyContextFromRoot(simulator.get_context())
+    assert np.all(np.isfinite(plant.GetPositionsAndVelocities(plant_context)))
+
+
+def test_no_self_contact_at_rest_configurations():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    arm = add_lwr4(plant)
+    plant.Finalize()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    query_port = scene_graph.get_query_output_port()
+    for q in (np.zeros(7), lwr4_home_position()):
+        plant.SetPositions(plant_context, arm, q)
+        query = query_port.Eval(scene_graph.GetMyContextFromRoot(context))
+        assert query.ComputePointPairPenetration() == [], q
+
+
+def test_free_fall_simulation_runs():
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    arm = add_lwr4(plant)
+    plant.Finalize()
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    q0 = lwr4_home_position()
+    plant.SetPositions(plant_context, arm, q0)
+    plant.get_actuation_input_port().FixValue(plant_context, np.zeros(7))
+    simulator.AdvanceTo(1.0)
+    q = plant.GetPositions(plant_context, arm)
+    assert np.all(np.isfinite(q))
+    assert np.linalg.norm(q - q0) > 0.1  # it did fall
+
+
+def test_inverse_dynamics_controller_holds_home():
+    """The use the project has in mind: ID control at 1 kHz."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    arm = add_lwr4(plant)
+    plant.Finalize()
+    control_plant, _ = make_plant()
+    kp, kd, ki = np.full(7, 100.0), np.full(7, 20.0), np.zeros(7)
+    idc = builder.AddSystem(InverseDynamicsController(control_plant, kp, ki, kd, False))
+    q0 = lwr4_home_position()
+    target = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(7)])))
+    builder.Connect(plant.get_state_output_port(arm), idc.get_input_port_estimated_state())
+    builder.Connect(target.get_output_port(), idc.get_input_port_desired_state())
+    builder.Connect(idc.get_output_port_control(), plant.get_actuation_input_port(arm))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetPositions(plant_context, arm, q0)
+    simulator.AdvanceTo(0.5)
+    np.testing.assert_allclose(plant.GetPositions(plant_context, arm), q0, atol=1e-3)
