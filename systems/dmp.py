@@ -25,7 +25,8 @@ from scipy.linalg import expm
 from scipy.signal import lfilter, ss2tf
 
 from .bases import Basis, DiscretePeriodicBasis
-from .phase import DiscretePeriodicPhaseParams, discrete_phase, dp_phase, periodic_phase
+from .phase import (DiscretePeriodicPhaseParams, discrete_phase, dp_phase, dp_phase_step,
+                    periodic_phase)
 
 Kind = Literal["discrete", "periodic", "discrete_periodic"]
 Scale = Literal["goal", "phase", "amplitude", "none"]
@@ -153,7 +154,8 @@ class DmpPrimitive:
     ydot0: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        w = np.asarray(self.weights, dtype=float)
+        # C order fixed so that a loaded copy multiplies in the same order: exact round trip.
+        w = np.ascontiguousarray(self.weights, dtype=float)
         if w.ndim != 2 or w.shape[0] != self.basis.size:
             raise ValueError(f"weights must have shape ({self.basis.size}, n_dof), got {w.shape}")
         object.__setattr__(self, "weights", w)
@@ -198,10 +200,14 @@ class DmpPrimitive:
             return np.ones(self.n_dof)
         return (self.goal if goal is None else np.asarray(goal, float)) - self.y0
 
+    def shape(self, phase: np.ndarray) -> np.ndarray:
+        """Σ w ψ / Σ ψ times the phase scale at phase samples (T, phase_dim) → (T, n):
+        the forcing term before the (g − y0) factor."""
+        return (self.basis.normalized(phase) * self.phase_scale(phase)) @ self.weights
+
     def forcing(self, phase: np.ndarray, goal: np.ndarray | None = None) -> np.ndarray:
         """f at phase samples (T, phase_dim) → (T, n)."""
-        features = self.basis.normalized(phase) * self.phase_scale(phase)
-        return (features @ self.weights) * self.goal_scale(goal)
+        return self.shape(phase) * self.goal_scale(goal)
 
     # --- open-loop rollout -------------------------------------------------------------------
     def phase_at(self, t: np.ndarray, tempo: float | None = None) -> np.ndarray:
@@ -214,6 +220,35 @@ class DmpPrimitive:
         if kind == "periodic":
             return periodic_phase(t, nu, self.phase0[0])[:, None]
         return dp_phase(t, self.phase0[0], self.phase0[1], nu, self.formulation.dp_phase)
+
+    def step_phase(self, phase: np.ndarray, tempo: float, h: float) -> np.ndarray:
+        """The phase h seconds later at tempo ν (the canonical system's own step)."""
+        form = self.formulation
+        if form.kind == "discrete":
+            return discrete_phase(h, tempo, form.alpha_s, phase)
+        if form.kind == "periodic":
+            return periodic_phase(h, tempo, phase)
+        return np.array(dp_phase_step(phase[0], phase[1], tempo, h, form.dp_phase))
+
+    def phase_steps(self, phase: np.ndarray, tempo: float, h: float, count: int) -> np.ndarray:
+        """``phase`` and the ``count`` phases after it, h apart at tempo ν → (count+1, p).
+
+        Bit-for-bit the values that repeating ``step_phase`` gives (a cumulative product or
+        sum of the same step), so a discrete-time canonical system and a transformation
+        system that looks ahead with this agree exactly.
+        """
+        form = self.formulation
+        phase = np.asarray(phase, dtype=float).reshape(form.phase_dim)
+        if form.kind == "discrete":
+            ratio = discrete_phase(h, tempo, form.alpha_s, 1.0)
+            return np.cumprod(np.r_[phase[0], np.full(count, ratio)])[:, None]
+        if form.kind == "periodic":
+            return np.cumsum(np.r_[phase[0], np.full(count, tempo * h)])[:, None]
+        out = np.empty((count + 1, 2))
+        out[0] = phase
+        for k in range(count):
+            out[k + 1] = dp_phase_step(out[k, 0], out[k, 1], tempo, h, form.dp_phase)
+        return out
 
     def rollout(self, duration: float | None = None, dt: float = 1e-3, *,
                 goal: np.ndarray | None = None, tempo: float | None = None,
@@ -234,42 +269,65 @@ class DmpPrimitive:
             raise ValueError(f"duration and dt must be > 0, got {duration}, {dt}")
         g = self.goal if goal is None else np.asarray(goal, dtype=float).reshape(self.n_dof)
         y_start = self.y0 if y0 is None else np.asarray(y0, dtype=float).reshape(self.n_dof)
-        v_start = self.ydot0 if ydot0 is None else np.asarray(ydot0, float).reshape(self.n_dof)
+        # Start from the primitive's state z0 = ẏ0/ν_nominal (what the Drake block declares), so a
+        # tempo change scales the whole movement in time; an explicit ydot0 is a velocity.
+        z_start = self.ydot0 / self.tempo if ydot0 is None else \
+            np.asarray(ydot0, float).reshape(self.n_dof) / nu
         n = int(round(duration / dt)) + 1
         t = np.arange(n) * dt
         phase = self.phase_at(t, nu)
         f = self.forcing(phase, g)
-        x0 = np.vstack([y_start - g, v_start / nu])  # (2, n_dof): e = y − g, z = ẏ/ν
+        x0 = np.vstack([y_start - g, z_start])  # (2, n_dof): e = y − g, z
         e, z = _linear_response(self.formulation.alpha_z, self.formulation.beta_z, nu, dt, x0, f)
         y = g + e
         zdot = nu * (self.formulation.alpha_z * (-self.formulation.beta_z * e - z) + f)
         return DmpTrajectory(t, y, nu * z, nu * zdot, phase)
 
 
+@dataclass(frozen=True)
+class Discretization:
+    """Exact discretisation of ė = ν z + u, ż = ν(−α_z β_z e − α_z z + f) over h seconds,
+    with f linear between samples (first-order hold) and u held (zero-order hold):
+
+        x_{k+1} = Φ x_k + B0 f_k + B1 f_{k+1} + Bu u_k,     x = [e, z], e = y − g.
+    """
+
+    phi: np.ndarray
+    b0: np.ndarray
+    b1: np.ndarray
+    bu: np.ndarray
+
+    @classmethod
+    def of(cls, alpha_z: float, beta_z: float, nu: float, h: float) -> "Discretization":
+        # Augmented state [x, f, δf/h, u]: one matrix exponential gives all input matrices.
+        aug = np.zeros((5, 5))
+        aug[:2, :2] = nu * np.array([[0.0, 1.0], [-alpha_z * beta_z, -alpha_z]]) * h
+        aug[1, 2] = nu * h
+        aug[2, 3] = 1.0
+        aug[0, 4] = h
+        m = expm(aug)
+        gamma1, gamma2 = m[:2, 2], m[:2, 3]
+        return cls(m[:2, :2], gamma1 - gamma2, gamma2, m[:2, 4])
+
+
 def _linear_response(alpha_z: float, beta_z: float, nu: float, dt: float, x0: np.ndarray,
                      f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Response of ė = ν z, ż = ν(−α_z β_z e − α_z z + f) to x0 and samples of f.
+    """Response of the transformation system (u = 0) to x0 (2, n) and samples of f (T, n).
 
-    With f linear between samples (first-order hold), x_{k+1} = Φ x_k + B0 f_k + B1 f_{k+1}.
-    Substituting ξ_k = x_k − B1 f_k gives a strictly proper system whose zero-state response
-    is a 2nd-order IIR filter of f, plus the free response Φ^k ξ_0 = exp(A k dt) ξ_0.
+    Substituting ξ_k = x_k − B1 f_k in the ``Discretization`` recursion gives a strictly
+    proper system whose zero-state response is a 2nd-order IIR filter of f, run by
+    ``lfilter`` over all samples and DOFs at once, plus the free response Φ^k ξ_0, with
+    Φ^k = exp(A k dt) in closed form.
     """
+    d = Discretization.of(alpha_z, beta_z, nu, dt)
     a_mat = nu * np.array([[0.0, 1.0], [-alpha_z * beta_z, -alpha_z]])
-    b_vec = np.array([0.0, nu])
-    aug = np.zeros((4, 4))
-    aug[:2, :2] = a_mat * dt
-    aug[:2, 2] = b_vec * dt
-    aug[2, 3] = 1.0
-    m = expm(aug)
-    phi, gamma1, gamma2 = m[:2, :2], m[:2, 2], m[:2, 3]
-    b0, b1 = gamma1 - gamma2, gamma2
-    b_xi = phi @ b1 + b0
-    num, den = ss2tf(phi, b_xi[:, None], np.eye(2), np.zeros((2, 1)))
-    xi0 = x0 - np.outer(b1, f[0])  # (2, n_dof)
+    b_xi = d.phi @ d.b1 + d.b0
+    num, den = ss2tf(d.phi, b_xi[:, None], np.eye(2), np.zeros((2, 1)))
+    xi0 = x0 - np.outer(d.b1, f[0])  # (2, n_dof)
     powers = _expm_2x2(a_mat, dt * np.arange(f.shape[0]))  # Φ^k = exp(A k dt), (T, 2, 2)
     free = np.einsum("kij,jn->kin", powers, xi0)
-    e = lfilter(num[0], den, f, axis=0) + free[:, 0, :] + b1[0] * f
-    z = lfilter(num[1], den, f, axis=0) + free[:, 1, :] + b1[1] * f
+    e = lfilter(num[0], den, f, axis=0) + free[:, 0, :] + d.b1[0] * f
+    z = lfilter(num[1], den, f, axis=0) + free[:, 1, :] + d.b1[1] * f
     return e, z
 
 

@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
-from .dmp import DmpPrimitive
+from ._time_stepping import TimeSteppedSystem
+
+from .dmp import Discretization, DmpPrimitive
 
 
-class DmpTransformation(LeafSystem):
+def _same_phase(a: list[float], b: list[float]) -> bool:
+    """Phases equal to 1e-12 (relative): plain floats, since numpy's isclose costs ~30 µs."""
+    return all(abs(x - y) <= 1e-12 * (1.0 + abs(x)) for x, y in zip(a, b))
+
+
+class DmpTransformation(TimeSteppedSystem):
     """N-DOF DMP transformation system (seed 000 eqs (1)-(3), seed 001 eqs (10)-(11), (19)-(20)):
 
         ż = ν (α_z (β_z (g − y) − z) + f(phase)),     ẏ = ν z + u,
@@ -16,7 +23,6 @@ class DmpTransformation(LeafSystem):
     with tempo ν = 1/τ (discrete) or Ω (periodic, DP), the primitive's forcing term f (see
     ``mpdrake.systems.dmp``), and the coupling term u of seed 000 eq (3).
 
-    State: continuous [y, z] (2N), initially [y0, ẏ0/ν].
     Parameters (numeric, per context): goal g (N) and start y0 (N, used by the (g − y0) scaling).
     Inputs:
       ``phase``    (1 or 2) from a canonical system — required;
@@ -27,16 +33,26 @@ class DmpTransformation(LeafSystem):
       ``position`` y, ``velocity`` ẏ = ν z + u, ``acceleration`` ÿ = ν ż (u̇ and ν̇ are not
       known to the block and are left out), ``desired_state`` [y, ẏ] (2N) for Drake's
       controllers, ``forcing`` f.
+
+    ``time_step`` = 0 (default): continuous state [y, z], initially [y0, ẏ0/ν].
+    ``time_step`` = h > 0: discrete state advanced every h by the exact discretisation of the
+    linear part (``dmp.Discretization``: f first-order hold between the phase now and the
+    phase h later, u zero-order hold), so samples match ``DmpPrimitive.rollout`` exactly.
+    State groups: 0 = [y, ẏ] (the ``desired_state`` output), 1 = z, 2 = ÿ (``acceleration``);
+    outputs then lag the inputs by one step, as for any discrete controller. Pair it with a
+    canonical system of the same time_step.
     """
 
-    def __init__(self, primitive: DmpPrimitive) -> None:
+    def __init__(self, primitive: DmpPrimitive, *, time_step: float = 0.0) -> None:
         super().__init__()
+        if not (np.isfinite(time_step) and time_step >= 0):
+            raise ValueError(f"time_step must be >= 0 s, got {time_step}")
         self.primitive = primitive
+        self.time_step = float(time_step)
         n, form = primitive.n_dof, primitive.formulation
         self._n = n
+        self._nominal = primitive.tempo
         self._alpha_z, self._beta_z = form.alpha_z, form.beta_z
-        x0 = np.concatenate([primitive.y0, primitive.ydot0 / primitive.tempo])
-        self.DeclareContinuousState(BasicVector(x0))
         self._goal_index = self.DeclareNumericParameter(BasicVector(primitive.goal))
         self._start_index = self.DeclareNumericParameter(BasicVector(primitive.y0))
 
@@ -45,6 +61,15 @@ class DmpTransformation(LeafSystem):
         self.goal_input = self.DeclareVectorInputPort("goal", n)
         self.coupling_input = self.DeclareVectorInputPort("coupling", n)
 
+        if self.time_step > 0:
+            self._declare_discrete()
+        else:
+            self._declare_continuous()
+        self.forcing_output = self.DeclareVectorOutputPort("forcing", n, self._calc_forcing)
+
+    def _declare_continuous(self) -> None:
+        n, p = self._n, self.primitive
+        self.DeclareContinuousState(BasicVector(np.concatenate([p.y0, p.ydot0 / p.tempo])))
         xc = {self.xc_ticket()}
         vel_deps = xc | {self.tempo_input.ticket(), self.coupling_input.ticket()}
         self.position_output = self.DeclareVectorOutputPort(
@@ -55,7 +80,29 @@ class DmpTransformation(LeafSystem):
             "acceleration", n, self._calc_acceleration)
         self.desired_state_output = self.DeclareVectorOutputPort(
             "desired_state", 2 * n, self._calc_desired_state, prerequisites_of_calc=vel_deps)
-        self.forcing_output = self.DeclareVectorOutputPort("forcing", n, self._calc_forcing)
+
+    _LOOKAHEAD = 64
+
+    def _declare_discrete(self) -> None:
+        n, p = self._n, self.primitive
+        self._goal_scaled = p.formulation.scale == "goal"
+        self._zeros = np.zeros(n)
+        self._step_tempo, self._step = None, None
+        self._lookahead = (None, None, None, 0)
+        z0 = p.ydot0 / p.tempo
+        acc0 = p.tempo**2 * (self._alpha_z * (self._beta_z * (p.goal - p.y0) - z0)
+                             + p.forcing(p.phase0, p.goal)[0])
+        desired = self.DeclareDiscreteState(np.concatenate([p.y0, p.ydot0]))  # group 0
+        self.DeclareDiscreteState(z0)  # group 1
+        acceleration = self.DeclareDiscreteState(acc0)  # group 2
+        self.DeclarePeriodicDiscreteUpdateEvent(self.time_step, 0.0, self._discrete_update)
+        xd = {self.discrete_state_ticket(desired)}
+        self.position_output = self.DeclareVectorOutputPort(
+            "position", n, self._calc_position, prerequisites_of_calc=xd)
+        self.velocity_output = self.DeclareVectorOutputPort(
+            "velocity", n, self._calc_velocity, prerequisites_of_calc=xd)
+        self.acceleration_output = self.DeclareStateOutputPort("acceleration", acceleration)
+        self.desired_state_output = self.DeclareStateOutputPort("desired_state", desired)
 
     # --- context helpers ---------------------------------------------------------------------
     def set_goal(self, context, goal) -> None:
@@ -68,7 +115,12 @@ class DmpTransformation(LeafSystem):
         y0 = np.asarray(y0, dtype=float).reshape(self._n)
         ydot0 = np.zeros(self._n) if ydot0 is None else np.asarray(ydot0, float).reshape(self._n)
         context.get_mutable_numeric_parameter(self._start_index).SetFromVector(y0)
-        context.SetContinuousState(np.concatenate([y0, ydot0 / self.primitive.tempo]))
+        z0 = ydot0 / self.primitive.tempo
+        if self.time_step > 0:
+            context.SetDiscreteState(0, np.concatenate([y0, ydot0]))
+            context.SetDiscreteState(1, z0)
+        else:
+            context.SetContinuousState(np.concatenate([y0, z0]))
 
     def goal(self, context) -> np.ndarray:
         if self.goal_input.HasValue(context):
@@ -78,17 +130,19 @@ class DmpTransformation(LeafSystem):
     # --- the equations -----------------------------------------------------------------------
     def _tempo(self, context) -> float:
         if not self.tempo_input.HasValue(context):
-            return self.primitive.tempo
-        nu = self.tempo_input.Eval(context)[0]
-        if not (np.isfinite(nu) and nu > 0):
+            return self._nominal
+        return self._checked_tempo(float(self.tempo_input.Eval(context)[0]))
+
+    @staticmethod
+    def _checked_tempo(nu: float) -> float:
+        if not 0 < nu < np.inf:  # also rejects NaN
             raise ValueError(f"DmpTransformation input 'tempo' must be finite and > 0, got {nu}")
         return nu
 
     def _coupling(self, context) -> np.ndarray | float:
         return self.coupling_input.Eval(context) if self.coupling_input.HasValue(context) else 0.0
 
-    def _forcing(self, context, goal: np.ndarray) -> np.ndarray:
-        phase = self.phase_input.Eval(context)
+    def _forcing_at(self, context, phase: np.ndarray, goal: np.ndarray) -> np.ndarray:
         p = self.primitive
         features = p.basis.normalized(phase[None, :]) * p.phase_scale(phase)
         scale = 1.0
@@ -96,36 +150,101 @@ class DmpTransformation(LeafSystem):
             scale = goal - context.get_numeric_parameter(self._start_index).get_value()
         return (features @ p.weights)[0] * scale
 
-    def _zdot(self, context, x: np.ndarray, nu: float) -> np.ndarray:
-        y, z = x[: self._n], x[self._n:]
-        g = self.goal(context)
-        return nu * (self._alpha_z * (self._beta_z * (g - y) - z) + self._forcing(context, g))
+    def _zdot(self, y, z, g, f, nu):
+        return nu * (self._alpha_z * (self._beta_z * (g - y) - z) + f)
 
-    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+    def _state(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """(y, z) in either mode."""
+        if self.time_step > 0:
+            y = context.get_discrete_state(0).get_value()[: self._n]
+            return y, context.get_discrete_state(1).get_value()
         x = context.get_continuous_state_vector().CopyToVector()
-        nu = self._tempo(context)
-        ydot = nu * x[self._n:] + self._coupling(context)
+        return x[: self._n], x[self._n:]
+
+    def _calc_time_derivatives(self, context, derivatives) -> None:
+        y, z = self._state(context)
+        nu, g = self._tempo(context), self.goal(context)
+        f = self._forcing_at(context, self.phase_input.Eval(context), g)
         derivatives.get_mutable_vector().SetFromVector(
-            np.concatenate([ydot, self._zdot(context, x, nu)]))
+            np.concatenate([nu * z + self._coupling(context), self._zdot(y, z, g, f, nu)]))
+
+    def _discrete_update(self, context, discrete_state) -> None:
+        # Straight-line on purpose: this runs once per step of a 1 kHz robot loop, where each
+        # Python call and small numpy operation costs about half a microsecond.
+        tempo_in, goal_in, coupling_in = self.tempo_input, self.goal_input, self.coupling_input
+        nu = float(tempo_in.Eval(context)[0]) if tempo_in.HasValue(context) else self._nominal
+        if nu != self._step_tempo:  # the tempo changed: rediscretise (and check it) once
+            self._step = self._step_matrix(self._checked_tempo(nu))
+            self._step_tempo = nu
+        g = goal_in.Eval(context) if goal_in.HasValue(context) else \
+            context.get_numeric_parameter(self._goal_index).get_value()
+        f_now, f_next = self._forcing_pair(self.phase_input.Eval(context), nu)
+        if self._goal_scaled:
+            offset = g - context.get_numeric_parameter(self._start_index).get_value()
+            f_now, f_next = f_now * offset, f_next * offset
+        u = coupling_in.Eval(context) if coupling_in.HasValue(context) else self._zeros
+        y = context.get_discrete_state(0).get_value()[: self._n]
+        z = context.get_discrete_state(1).get_value()
+        rows = self._step @ np.array((y - g, z, f_now, f_next, u))
+        rows[0] += g
+        discrete_state.set_value(0, rows[:2].reshape(-1))  # [y, ẏ]
+        discrete_state.set_value(1, rows[3])  # z
+        discrete_state.set_value(2, rows[2])  # ÿ
+
+    def _step_matrix(self, nu: float) -> np.ndarray:
+        """S (4×5) with [e', ẏ', ÿ', z'] = S [e, z, f_k, f_{k+1}, u] over one step.
+
+        e', z' are the rows of ``Discretization`` (e = y − g); ẏ' = ν z' + u and
+        ÿ' = ν²(−α_z β_z e' − α_z z' + f_{k+1}) are linear in the same vector, so the whole
+        step is one small matrix product.
+        """
+        d = Discretization.of(self._alpha_z, self._beta_z, nu, self.time_step)
+        ez = np.column_stack([d.phi, d.b0, d.b1, d.bu])
+        unit = np.eye(5)
+        ydot = nu * ez[1] + unit[4]
+        ydd = nu**2 * (-self._alpha_z * self._beta_z * ez[0] - self._alpha_z * ez[1] + unit[3])
+        return np.vstack([ez[0], ydot, ydd, ez[1]])
+
+    def _forcing_pair(self, phase: np.ndarray, nu: float) -> tuple[np.ndarray, np.ndarray]:
+        """The forcing shape (before g − y0) now and one step later.
+
+        Evaluating the kernels costs more than the rest of a step, so the shape is computed
+        for ``_LOOKAHEAD`` steps at once along the phase the canonical system will produce
+        (``DmpPrimitive.phase_steps``) and reused while the incoming phase stays on that path.
+        The table is a memo of a pure function of (phase, ν): any context may use it, and a
+        phase that left the path (a reset, a tempo change, another context) rebuilds it.
+        """
+        table = self._lookahead
+        k = table[3]
+        if table[0] == nu and k + 1 < len(table[1]) and _same_phase(phase.tolist(), table[1][k]):
+            self._lookahead = (nu, table[1], table[2], k + 1)
+            return table[2][k], table[2][k + 1]
+        phases = self.primitive.phase_steps(phase, nu, self.time_step, self._LOOKAHEAD)
+        shapes = self.primitive.shape(phases)
+        self._lookahead = (nu, phases.tolist(), shapes, 1)
+        return shapes[0], shapes[1]
+
+    # --- outputs -----------------------------------------------------------------------------
+    def _velocity(self, context) -> np.ndarray:
+        if self.time_step > 0:
+            return context.get_discrete_state(0).get_value()[self._n:]
+        return self._tempo(context) * self._state(context)[1] + self._coupling(context)
 
     def _calc_position(self, context, output) -> None:
-        output.SetFromVector(context.get_continuous_state_vector().CopyToVector()[: self._n])
-
-    def _velocity(self, context) -> np.ndarray:
-        z = context.get_continuous_state_vector().CopyToVector()[self._n:]
-        return self._tempo(context) * z + self._coupling(context)
+        output.SetFromVector(self._state(context)[0])
 
     def _calc_velocity(self, context, output) -> None:
         output.SetFromVector(self._velocity(context))
 
     def _calc_acceleration(self, context, output) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
-        nu = self._tempo(context)
-        output.SetFromVector(nu * self._zdot(context, x, nu))
+        y, z = self._state(context)
+        nu, g = self._tempo(context), self.goal(context)
+        f = self._forcing_at(context, self.phase_input.Eval(context), g)
+        output.SetFromVector(nu * self._zdot(y, z, g, f, nu))
 
     def _calc_desired_state(self, context, output) -> None:
-        y = context.get_continuous_state_vector().CopyToVector()[: self._n]
-        output.SetFromVector(np.concatenate([y, self._velocity(context)]))
+        output.SetFromVector(np.concatenate([self._state(context)[0], self._velocity(context)]))
 
     def _calc_forcing(self, context, output) -> None:
-        output.SetFromVector(self._forcing(context, self.goal(context)))
+        g = self.goal(context)
+        output.SetFromVector(self._forcing_at(context, self.phase_input.Eval(context), g))

@@ -109,6 +109,20 @@ def dp_phase(times: np.ndarray, r0: float, phi0: float, omega: float,
     return np.column_stack([r, phi])
 
 
+def dp_phase_step(r: float, phi: float, omega: float, h: float,
+                  params: DiscretePeriodicPhaseParams) -> tuple[float, float]:
+    """(r, φ) after one step of h seconds: φ exactly, r by one classical RK4 step.
+
+    Used by the discrete-time canonical system; at h = 1 ms and Ω = 4π its local error in r
+    is below 1e-12, so it matches the ``dp_radius`` reference.
+    """
+    k1 = params.r_rate(r, omega)
+    k2 = params.r_rate(r + 0.5 * h * k1, omega)
+    k3 = params.r_rate(r + 0.5 * h * k2, omega)
+    k4 = params.r_rate(r + h * k3, omega)
+    return r + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0, phi + omega * h
+
+
 def dp_initial_phase(discrete_duration: float, omega: float,
                      params: DiscretePeriodicPhaseParams) -> tuple[float, float]:
     """Initial phase (r_init, φ_init): integrate eqs (10)-(11) backwards for T_d from (µ1, 0).

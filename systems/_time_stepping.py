@@ -1,0 +1,36 @@
+"""Blocks that are continuous-time when ``time_step`` = 0 and discrete-time otherwise."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem
+
+
+class _ContinuousTime:
+    """Mixin: the DoCalcTimeDerivatives override, delegated to ``_calc_time_derivatives``."""
+
+    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        self._calc_time_derivatives(context, derivatives)
+
+
+class TimeSteppedSystem(LeafSystem):
+    """Base of blocks that take ``time_step`` (keyword) like ``MultibodyPlant``.
+
+    Why the twin classes: Drake calls every leaf's DoCalcTimeDerivatives at every integrator
+    stage, even in a diagram with no continuous state, and a Python override costs a Python
+    call each time (three a step with RK3). So only the continuous twin of a block, which
+    ``__new__`` picks for ``time_step`` = 0, overrides it; ``isinstance`` still holds for
+    the class the user named.
+    """
+
+    _twins: dict[type, type] = {}
+
+    def __new__(cls, *args, time_step: float = 0.0, **kwargs):
+        if time_step == 0 and not issubclass(cls, _ContinuousTime):
+            twin = TimeSteppedSystem._twins.get(cls)
+            if twin is None:
+                twin = type(cls.__name__, (_ContinuousTime, cls),
+                            {"__doc__": cls.__doc__, "__module__": cls.__module__,
+                             "__qualname__": cls.__qualname__})
+                TimeSteppedSystem._twins[cls] = twin
+            cls = twin
+        return super().__new__(cls)

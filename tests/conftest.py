@@ -1,0 +1,24 @@
+import numpy as np
+import pytest
+
+from mpdrake.experiments.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
+
+
+@pytest.fixture(scope="session")
+def reach():
+    return reach_demo()
+
+
+@pytest.fixture(scope="session")
+def periodic():
+    return periodic_demo()
+
+
+@pytest.fixture(scope="session")
+def dp_demo():
+    return discrete_periodic_demo()
+
+
+def resample(t_new, t, Y):
+    """Linear interpolation of every column of Y at t_new."""
+    return np.column_stack([np.interp(t_new, t, y) for y in np.asarray(Y).T])
