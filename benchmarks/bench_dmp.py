@@ -71,8 +71,9 @@ def bench_real_time_factor(duration=5.0):
     roll = p.rollout(duration, 1e-3)
     results = {}
     for name, build in (
-            ("DMP blocks (discrete, 1 kHz)", lambda: build_dmp_arm(p)),
-            ("DMP blocks (continuous)", lambda: build_dmp_arm(p, dmp_time_step=0.0)),
+            ("DiscreteTimeDmp (1 kHz)", lambda: build_dmp_arm(p)),
+            ("canonical + transformation, 1 kHz", lambda: build_dmp_arm(p, dmp_time_step=1e-3)),
+            ("canonical + transformation, cont.", lambda: build_dmp_arm(p, dmp_time_step=0.0)),
             ("all-C++ TrajectorySource", lambda: build_trajectory_arm(
                 roll.t, roll.position, roll.velocity))):
         arm = build()

@@ -20,6 +20,7 @@ from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, Vector
 from pydrake.trajectories import PiecewisePolynomial
 
 from mpdrake.models import add_lwr4
+from mpdrake.systems.discrete_time_dmp import DiscreteTimeDmp
 from mpdrake.systems.dmp import DmpPrimitive
 
 from .dmp import DmpHandles, add_dmp
@@ -60,7 +61,7 @@ class ArmDiagram:
     controller: InverseDynamicsController
     state_log: VectorLogSink
     reference_log: VectorLogSink
-    dmp: DmpHandles | None = None
+    dmp: DiscreteTimeDmp | DmpHandles | None = None
     meshcat: Meshcat | None = None
 
     def simulator(self, q0: np.ndarray | None = None, v0: np.ndarray | None = None) -> Simulator:
@@ -69,8 +70,9 @@ class ArmDiagram:
         context = sim.get_mutable_context()
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         if q0 is None and self.dmp is not None:
-            q0 = self.dmp.transformation.primitive.y0
-            v0 = self.dmp.transformation.primitive.ydot0 if v0 is None else v0
+            primitive = getattr(self.dmp, "transformation", self.dmp).primitive
+            q0 = primitive.y0
+            v0 = primitive.ydot0 if v0 is None else v0
         if q0 is not None:
             self.plant.SetPositions(plant_context, np.asarray(q0, dtype=float))
         if v0 is not None:
@@ -109,23 +111,28 @@ def build_dmp_arm(primitive: DmpPrimitive, *, time_step: float = 1e-3,
     ``dmp.omega``) and its goal as ``dmp.goal``; fix them on the diagram context (and change
     them between ``AdvanceTo`` calls) to speed up, slow down or redirect the movement.
 
-    ``dmp_time_step``: period of the DMP blocks; default the plant's ``time_step`` (discrete
-    DMP, exact discretisation, one Python call per block per step); 0 for continuous DMP
-    blocks integrated by the simulator's integrator."""
+    ``dmp_time_step``: None (default) uses one ``DiscreteTimeDmp`` block at the plant's
+    ``time_step`` (the fastest: one Python call a step); 0 uses the separate continuous
+    canonical and transformation blocks, h > 0 the separate blocks in discrete time.
+    ``dmp`` of the result is the DMP block (or the ``DmpHandles`` of the separate blocks)."""
     if primitive.n_dof != 7:
         raise ValueError(f"the LWR-4 arm has 7 joints; the primitive has {primitive.n_dof} DOFs")
     builder = DiagramBuilder()
     plant, controller_plant = _arm_plants(time_step, meshcat, builder)
     controller = _add_controller(builder, plant, controller_plant, gains)
-    dmp = add_dmp(builder, primitive, "dmp",
-                  time_step=time_step if dmp_time_step is None else dmp_time_step)
-    builder.ExportInput(dmp.canonical.command_input, f"dmp.{dmp.canonical.command_input.get_name()}")
-    builder.ExportInput(dmp.transformation.goal_input, "dmp.goal")
-    builder.Connect(dmp.transformation.desired_state_output, controller.get_input_port_desired_state())
-    builder.Connect(dmp.transformation.acceleration_output,
-                    controller.get_input_port_desired_acceleration())
+    if dmp_time_step is None:
+        dmp = builder.AddNamedSystem("dmp", DiscreteTimeDmp(primitive, time_step))
+        command, goal, source = dmp.command_input, dmp.goal_input, dmp
+    else:
+        dmp = add_dmp(builder, primitive, "dmp", time_step=dmp_time_step)
+        command, goal = dmp.canonical.command_input, dmp.transformation.goal_input
+        source = dmp.transformation
+    builder.ExportInput(command, f"dmp.{command.get_name()}")
+    builder.ExportInput(goal, "dmp.goal")
+    builder.Connect(source.desired_state_output, controller.get_input_port_desired_state())
+    builder.Connect(source.acceleration_output, controller.get_input_port_desired_acceleration())
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
-    reference_log = LogVectorOutput(dmp.transformation.desired_state_output, builder, log_period)
+    reference_log = LogVectorOutput(source.desired_state_output, builder, log_period)
     return ArmDiagram(builder.Build(), plant, controller_plant, controller, state_log,
                       reference_log, dmp, meshcat)
 

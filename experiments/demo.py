@@ -59,7 +59,7 @@ def _simulate(arm, duration, name, progress, goal=None, slow_down=None) -> Run:
     sim = arm.simulator()
     context = sim.get_mutable_context()
     tau_port = arm.diagram.GetInputPort("dmp.tau")
-    tau = arm.dmp.transformation.primitive.tau
+    tau = arm.dmp.primitive.tau
     tau_port.FixValue(context, [tau])
     if goal is not None:
         arm.diagram.GetInputPort("dmp.goal").FixValue(context, goal)

@@ -278,7 +278,8 @@ class DmpPrimitive:
         phase = self.phase_at(t, nu)
         f = self.forcing(phase, g)
         x0 = np.vstack([y_start - g, z_start])  # (2, n_dof): e = y − g, z
-        e, z = _linear_response(self.formulation.alpha_z, self.formulation.beta_z, nu, dt, x0, f)
+        form = self.formulation
+        e, z = TransformationFilter(form.alpha_z, form.beta_z, nu, dt).response(x0, f)
         y = g + e
         zdot = nu * (self.formulation.alpha_z * (-self.formulation.beta_z * e - z) + f)
         return DmpTrajectory(t, y, nu * z, nu * zdot, phase)
@@ -309,26 +310,44 @@ class Discretization:
         gamma1, gamma2 = m[:2, 2], m[:2, 3]
         return cls(m[:2, :2], gamma1 - gamma2, gamma2, m[:2, 4])
 
+    def step_matrix(self, alpha_z: float, beta_z: float, nu: float) -> np.ndarray:
+        """S (4×5) with [e', ẏ', ÿ', z'] = S [e, z, f_k, f_{k+1}, u] over one step.
 
-def _linear_response(alpha_z: float, beta_z: float, nu: float, dt: float, x0: np.ndarray,
-                     f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Response of the transformation system (u = 0) to x0 (2, n) and samples of f (T, n).
+        e', z' are the recursion's rows; ẏ' = ν z' + u and ÿ' = ν²(−α_z β_z e' − α_z z'
+        + f_{k+1}) are linear in the same vector, so a whole step is one matrix product.
+        """
+        ez = np.column_stack([self.phi, self.b0, self.b1, self.bu])
+        unit = np.eye(5)
+        ydot = nu * ez[1] + unit[4]
+        ydd = nu**2 * (-alpha_z * beta_z * ez[0] - alpha_z * ez[1] + unit[3])
+        return np.vstack([ez[0], ydot, ydd, ez[1]])
+
+
+class TransformationFilter:
+    """Response of the transformation system (u = 0) over samples dt apart, at tempo ν.
 
     Substituting ξ_k = x_k − B1 f_k in the ``Discretization`` recursion gives a strictly
     proper system whose zero-state response is a 2nd-order IIR filter of f, run by
     ``lfilter`` over all samples and DOFs at once, plus the free response Φ^k ξ_0, with
-    Φ^k = exp(A k dt) in closed form.
+    Φ^k = exp(A k dt) in closed form. Built once per (α_z, β_z, ν, dt) and reused.
     """
-    d = Discretization.of(alpha_z, beta_z, nu, dt)
-    a_mat = nu * np.array([[0.0, 1.0], [-alpha_z * beta_z, -alpha_z]])
-    b_xi = d.phi @ d.b1 + d.b0
-    num, den = ss2tf(d.phi, b_xi[:, None], np.eye(2), np.zeros((2, 1)))
-    xi0 = x0 - np.outer(d.b1, f[0])  # (2, n_dof)
-    powers = _expm_2x2(a_mat, dt * np.arange(f.shape[0]))  # Φ^k = exp(A k dt), (T, 2, 2)
-    free = np.einsum("kij,jn->kin", powers, xi0)
-    e = lfilter(num[0], den, f, axis=0) + free[:, 0, :] + d.b1[0] * f
-    z = lfilter(num[1], den, f, axis=0) + free[:, 1, :] + d.b1[1] * f
-    return e, z
+
+    def __init__(self, alpha_z: float, beta_z: float, nu: float, dt: float) -> None:
+        self.discretization = d = Discretization.of(alpha_z, beta_z, nu, dt)
+        self._a = nu * np.array([[0.0, 1.0], [-alpha_z * beta_z, -alpha_z]])
+        self._dt = dt
+        self._num, self._den = ss2tf(d.phi, (d.phi @ d.b1 + d.b0)[:, None], np.eye(2),
+                                     np.zeros((2, 1)))
+
+    def response(self, x0: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(e, z) at every sample of f (T, n) from x0 = [e0, z0] (2, n); e = y − g."""
+        b1 = self.discretization.b1
+        xi0 = x0 - np.outer(b1, f[0])
+        powers = _expm_2x2(self._a, self._dt * np.arange(f.shape[0]))  # (T, 2, 2)
+        free = np.einsum("kij,jn->kin", powers, xi0)
+        e = lfilter(self._num[0], self._den, f, axis=0) + free[:, 0, :] + b1[0] * f
+        z = lfilter(self._num[1], self._den, f, axis=0) + free[:, 1, :] + b1[1] * f
+        return e, z
 
 
 def _expm_2x2(a_mat: np.ndarray, times: np.ndarray) -> np.ndarray:

@@ -174,7 +174,9 @@ class DmpTransformation(TimeSteppedSystem):
         tempo_in, goal_in, coupling_in = self.tempo_input, self.goal_input, self.coupling_input
         nu = float(tempo_in.Eval(context)[0]) if tempo_in.HasValue(context) else self._nominal
         if nu != self._step_tempo:  # the tempo changed: rediscretise (and check it) once
-            self._step = self._step_matrix(self._checked_tempo(nu))
+            d = Discretization.of(self._alpha_z, self._beta_z, self._checked_tempo(nu),
+                                  self.time_step)
+            self._step = d.step_matrix(self._alpha_z, self._beta_z, nu)
             self._step_tempo = nu
         g = goal_in.Eval(context) if goal_in.HasValue(context) else \
             context.get_numeric_parameter(self._goal_index).get_value()
@@ -190,20 +192,6 @@ class DmpTransformation(TimeSteppedSystem):
         discrete_state.set_value(0, rows[:2].reshape(-1))  # [y, ẏ]
         discrete_state.set_value(1, rows[3])  # z
         discrete_state.set_value(2, rows[2])  # ÿ
-
-    def _step_matrix(self, nu: float) -> np.ndarray:
-        """S (4×5) with [e', ẏ', ÿ', z'] = S [e, z, f_k, f_{k+1}, u] over one step.
-
-        e', z' are the rows of ``Discretization`` (e = y − g); ẏ' = ν z' + u and
-        ÿ' = ν²(−α_z β_z e' − α_z z' + f_{k+1}) are linear in the same vector, so the whole
-        step is one small matrix product.
-        """
-        d = Discretization.of(self._alpha_z, self._beta_z, nu, self.time_step)
-        ez = np.column_stack([d.phi, d.b0, d.b1, d.bu])
-        unit = np.eye(5)
-        ydot = nu * ez[1] + unit[4]
-        ydd = nu**2 * (-self._alpha_z * self._beta_z * ez[0] - self._alpha_z * ez[1] + unit[3])
-        return np.vstack([ez[0], ydot, ydd, ez[1]])
 
     def _forcing_pair(self, phase: np.ndarray, nu: float) -> tuple[np.ndarray, np.ndarray]:
         """The forcing shape (before g − y0) now and one step later.

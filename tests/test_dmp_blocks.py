@@ -150,3 +150,107 @@ def test_bad_tempo_input_raises(primitives):
     block.tempo_input.FixValue(context, [np.nan])
     with pytest.raises(ValueError, match="'tempo' must be finite and > 0"):
         block.velocity_output.Eval(context)
+
+
+# --- the fused discrete-time block -----------------------------------------------------------
+from mpdrake.systems.discrete_time_dmp import DiscreteTimeDmp  # noqa: E402
+
+
+def simulate_fused(primitive, duration, *, command=None, goal=None, coupling=None,
+                   change=None):
+    """Log [y, ẏ] and ÿ of a DiscreteTimeDmp; ``change = (t, fn(block, context))`` runs
+    between two AdvanceTo calls."""
+    builder = DiagramBuilder()
+    block = builder.AddSystem(DiscreteTimeDmp(primitive, 1e-3))
+    if coupling is not None:
+        source = builder.AddSystem(ConstantVectorSource(coupling))
+        builder.Connect(source.get_output_port(), block.coupling_input)
+    state = LogVectorOutput(block.desired_state_output, builder, 1e-3)
+    acc = LogVectorOutput(block.acceleration_output, builder, 1e-3)
+    phase = LogVectorOutput(block.phase_output, builder, 1e-3)
+    sim = Simulator(builder.Build())
+    context = block.GetMyMutableContextFromRoot(sim.get_mutable_context())
+    if command is not None:
+        block.command_input.FixValue(context, [command])
+    if goal is not None:
+        block.goal_input.FixValue(context, goal)
+    sim.Initialize()
+    if change is not None:
+        sim.AdvanceTo(change[0])
+        change[1](block, context)
+    sim.AdvanceTo(duration)
+    root = sim.get_context()
+    n = primitive.n_dof
+    log = state.FindLog(root)
+    return (log.sample_times(), log.data()[:n].T, log.data()[n:].T, acc.FindLog(root).data().T,
+            phase.FindLog(root).data().T)
+
+
+@pytest.mark.parametrize("name", ["ijspeert2013", "denisa2016_periodic", "gams2015_dp"])
+def test_fused_block_agrees_with_rollout(primitives, name):
+    p = primitives[name]
+    t, y, yd, ydd, phase = simulate_fused(p, 1.5)  # > 256 steps: the table is rebuilt
+    roll = p.rollout(1.5, 1e-3)
+    m = min(len(t), len(roll.t))
+    span = np.ptp(roll.position, axis=0)
+    assert (np.abs(y[:m] - roll.position[:m]).max(axis=0) / span).max() < 1e-8
+    assert (np.abs(yd[:m] - roll.velocity[:m]).max(axis=0) / np.ptp(roll.velocity, axis=0)).max() < 1e-7
+    assert (np.abs(ydd[:m] - roll.acceleration[:m]).max(axis=0)
+            / np.ptp(roll.acceleration, axis=0)).max() < 1e-6
+    np.testing.assert_allclose(phase[:m], roll.phase[:m], rtol=1e-9, atol=1e-12)
+
+
+def test_fused_block_follows_goal_and_tempo_changes(primitives):
+    p = primitives["ijspeert2013"]
+    goal = p.goal - 0.2
+
+    def slow_down_and_redirect(block, context):
+        block.command_input.FixValue(context, [2 * p.tau])
+        block.goal_input.FixValue(context, goal)
+
+    t, y, _, _, _ = simulate_fused(p, 10.0, command=p.tau, change=(0.5, slow_down_and_redirect))
+    # Reference: the separate discrete blocks, changed the same way.
+    builder = DiagramBuilder()
+    dmp = add_dmp(builder, p, time_step=1e-3)
+    log = LogVectorOutput(dmp.transformation.position_output, builder, 1e-3)
+    sim = Simulator(builder.Build())
+    root = sim.get_mutable_context()
+    cc, tc = (s.GetMyMutableContextFromRoot(root) for s in (dmp.canonical, dmp.transformation))
+    dmp.canonical.command_input.FixValue(cc, [p.tau])
+    sim.AdvanceTo(0.5)
+    dmp.canonical.command_input.FixValue(cc, [2 * p.tau])
+    dmp.transformation.goal_input.FixValue(tc, goal)
+    sim.AdvanceTo(10.0)
+    reference = log.FindLog(root).data().T
+    m = min(len(y), len(reference))
+    assert np.abs(y[:m] - reference[:m]).max() < 1e-8
+    np.testing.assert_allclose(y[-1], goal, atol=1e-3)
+
+
+def test_fused_block_with_coupling_matches_separate_blocks(primitives):
+    p = primitives["ijspeert2013"]
+    u = np.linspace(-0.05, 0.05, 7)
+    _, y_fused, _, _, _ = simulate_fused(p, 6.0, coupling=u)
+    _, y_sep, _, _ = simulate(p, 6.0, 1e-3, coupling=u)
+    m = min(len(y_fused), len(y_sep))
+    assert np.abs(y_fused[:m] - y_sep[:m]).max() < 1e-9
+    np.testing.assert_allclose(y_fused[-1], p.goal + u / (p.tempo * p.formulation.beta_z),
+                               atol=1e-4)
+
+
+def test_fused_block_restart_and_errors(primitives):
+    p = primitives["denisa2016_discrete"]
+
+    def restart(block, context):
+        block.set_start(context, p.y0, p.ydot0)
+
+    t, y, _, _, _ = simulate_fused(p, 1.0, change=(0.5, restart))
+    k = int(0.5 / 1e-3)
+    np.testing.assert_allclose(y[k + 1:], y[1:len(y) - k], atol=1e-12)  # it started over
+    with pytest.raises(ValueError, match="time_step > 0"):
+        DiscreteTimeDmp(p, 0.0)
+    with pytest.raises(ValueError, match="'tau' must be finite and > 0"):
+        simulate_fused(p, 0.01, command=-1.0)
+    block = DiscreteTimeDmp(primitives["gams2015_dp"])
+    assert block.get_input_port(0).get_name() == "omega"
+    assert block.GetOutputPort("phase").size() == 2

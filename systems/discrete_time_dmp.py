@@ -1,0 +1,165 @@
+"""A whole DMP — canonical and transformation system — as one discrete-time LeafSystem."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from .dmp import Discretization, DmpPrimitive, TransformationFilter
+
+
+class DiscreteTimeDmp(LeafSystem):
+    """The canonical system and the transformation system of ``primitive`` in one block,
+    advanced every ``time_step`` by their exact discretisation (as dmpbbo treats the whole
+    DMP as one dynamical system). Equations as ``DiscreteCanonicalSystem`` /
+    ``PeriodicCanonicalSystem`` / ``DiscretePeriodicCanonicalSystem`` and
+    ``DmpTransformation``:
+
+        phase law (seed 001 (14) or (21), seed 000 (10)-(11)),
+        ż = ν (α_z (β_z (g − y) − z) + f(phase)),     ẏ = ν z + u.
+
+    Why a fused block: in a 1 kHz robot loop each Python call costs microseconds. With the
+    two blocks the DMP makes two Python calls a step and reads its phase and tempo through
+    ports; this block makes one, and while the coupling input is not connected and the goal
+    and tempo stay as they are, the step is a copy from a table of the next
+    ``lookahead`` steps computed at once by the exact rollout (``TransformationFilter``).
+    Use the separate blocks to share a phase with other blocks in continuous time, or to
+    drive the phase from elsewhere.
+
+    Inputs: ``tau`` (discrete) or ``omega`` (periodic, DP) — optional, default nominal;
+    ``goal`` (N) — optional, overrides the goal parameter; ``coupling`` (N) — optional.
+    Outputs: ``desired_state`` [y, ẏ] and ``acceleration`` ÿ (state outputs, no Python),
+    ``position``, ``velocity``, ``phase``, ``tempo``.
+    State: group 0 = [y, ẏ], group 1 = ÿ, group 2 = [phase, z].
+    """
+
+    def __init__(self, primitive: DmpPrimitive, time_step: float = 1e-3,
+                 lookahead: int = 256) -> None:
+        super().__init__()
+        if not (np.isfinite(time_step) and time_step > 0):
+            raise ValueError(f"DiscreteTimeDmp needs time_step > 0 s, got {time_step}")
+        if lookahead < 1:
+            raise ValueError(f"lookahead must be >= 1 step, got {lookahead}")
+        self.primitive, self.time_step, self._lookahead = primitive, float(time_step), lookahead
+        form, n = primitive.formulation, primitive.n_dof
+        self._n, self._p = n, form.phase_dim
+        self._discrete = form.kind == "discrete"
+        self._nominal = primitive.tau if self._discrete else primitive.tempo
+        self._goal_index = self.DeclareNumericParameter(BasicVector(primitive.goal))
+        self._start_index = self.DeclareNumericParameter(BasicVector(primitive.y0))
+        self.command_input = self.DeclareVectorInputPort("tau" if self._discrete else "omega", 1)
+        self.goal_input = self.DeclareVectorInputPort("goal", n)
+        self.coupling_input = self.DeclareVectorInputPort("coupling", n)
+
+        rows = self._table(primitive.tempo, primitive.goal, primitive.y0, primitive.phase0,
+                           primitive.y0, primitive.ydot0 / primitive.tempo, steps=1)
+        desired = self.DeclareDiscreteState(rows[0][0])
+        acceleration = self.DeclareDiscreteState(rows[1][0])
+        internal = self.DeclareDiscreteState(rows[2][0])
+        self.DeclarePeriodicDiscreteUpdateEvent(self.time_step, 0.0, self._update)
+        self.desired_state_output = self.DeclareStateOutputPort("desired_state", desired)
+        self.acceleration_output = self.DeclareStateOutputPort("acceleration", acceleration)
+        xd0, xd2 = {self.discrete_state_ticket(desired)}, {self.discrete_state_ticket(internal)}
+        self.position_output = self.DeclareVectorOutputPort(
+            "position", n, lambda c, o: o.SetFromVector(c.get_discrete_state(0).get_value()[:n]),
+            prerequisites_of_calc=xd0)
+        self.velocity_output = self.DeclareVectorOutputPort(
+            "velocity", n, lambda c, o: o.SetFromVector(c.get_discrete_state(0).get_value()[n:]),
+            prerequisites_of_calc=xd0)
+        self.phase_output = self.DeclareVectorOutputPort(
+            "phase", self._p,
+            lambda c, o: o.SetFromVector(c.get_discrete_state(2).get_value()[: self._p]),
+            prerequisites_of_calc=xd2)
+        self.tempo_output = self.DeclareVectorOutputPort(
+            "tempo", 1, lambda c, o: o.SetAtIndex(0, self._tempo(c)),
+            prerequisites_of_calc={self.command_input.ticket()})
+        self._filters: dict[float, tuple[TransformationFilter, np.ndarray]] = {}
+        self._cache = None  # (nu, goal bytes, start bytes, rows, cursor)
+
+    # --- helpers -----------------------------------------------------------------------------
+    def _tempo(self, context) -> float:
+        command = self.command_input.Eval(context)[0] if self.command_input.HasValue(context) \
+            else self._nominal
+        if not 0 < command < np.inf:  # also rejects NaN
+            raise ValueError(f"input '{self.command_input.get_name()}' must be finite and > 0, "
+                             f"got {command}")
+        return 1.0 / command if self._discrete else float(command)
+
+    def _filter(self, nu: float) -> tuple[TransformationFilter, np.ndarray]:
+        if nu not in self._filters:
+            form = self.primitive.formulation
+            flt = TransformationFilter(form.alpha_z, form.beta_z, nu, self.time_step)
+            self._filters = {nu: (flt, flt.discretization.step_matrix(form.alpha_z, form.beta_z,
+                                                                      nu))}
+        return self._filters[nu]
+
+    def _offset(self, goal, start) -> np.ndarray | float:
+        return goal - start if self.primitive.formulation.scale == "goal" else 1.0
+
+    def _table(self, nu, goal, start, phase, y, z, steps):
+        """Rows of the three state groups for the current and the next ``steps`` steps."""
+        p = self.primitive
+        phases = p.phase_steps(phase, nu, self.time_step, steps)
+        f = p.shape(phases) * self._offset(goal, start)
+        form = p.formulation
+        flt = TransformationFilter(form.alpha_z, form.beta_z, nu, self.time_step) \
+            if steps == 1 else self._filter(nu)[0]
+        e, zs = flt.response(np.vstack([y - goal, z]), f)
+        acc = nu * nu * (form.alpha_z * (-form.beta_z * e - zs) + f)
+        return (np.hstack([goal + e, nu * zs]), acc, np.hstack([phases, zs]))
+
+    # --- the step ----------------------------------------------------------------------------
+    def _update(self, context, discrete_state) -> None:
+        nu = self._tempo(context)
+        goal = self.goal_input.Eval(context) if self.goal_input.HasValue(context) else \
+            context.get_numeric_parameter(self._goal_index).get_value()
+        start = context.get_numeric_parameter(self._start_index).get_value()
+        internal = context.get_discrete_state(2).get_value()
+        if self.coupling_input.HasValue(context):
+            self._coupled_step(context, discrete_state, nu, goal, start, internal)
+            return
+        key_goal, key_start = goal.tobytes(), start.tobytes()
+        cache = self._cache
+        if (cache is None or cache[0] != nu or cache[1] != key_goal or cache[2] != key_start
+                or cache[4] >= self._lookahead or cache[3][2][cache[4]].tobytes() != internal.tobytes()):
+            y = context.get_discrete_state(0).get_value()[: self._n]
+            rows = self._table(nu, goal, start, internal[: self._p], y, internal[self._p:],
+                               self._lookahead)
+            cache = (nu, key_goal, key_start, rows, 0)
+        k = cache[4] + 1
+        self._cache = (cache[0], cache[1], cache[2], cache[3], k)
+        rows = cache[3]
+        discrete_state.set_value(0, rows[0][k])
+        discrete_state.set_value(1, rows[1][k])
+        discrete_state.set_value(2, rows[2][k])
+
+    def _coupled_step(self, context, discrete_state, nu, goal, start, internal) -> None:
+        """One exact step with the coupling term u held over it (ẏ = ν z + u)."""
+        p, n = self.primitive, self._n
+        phase, z = internal[: self._p], internal[self._p:]
+        phase_next = p.step_phase(phase, nu, self.time_step)
+        f = p.shape(np.vstack([phase, phase_next])) * self._offset(goal, start)
+        u = self.coupling_input.Eval(context)
+        y = context.get_discrete_state(0).get_value()[:n]
+        rows = self._filter(nu)[1] @ np.array((y - goal, z, f[0], f[1], u))
+        discrete_state.set_value(0, np.concatenate([goal + rows[0], rows[1]]))
+        discrete_state.set_value(1, rows[2])
+        discrete_state.set_value(2, np.concatenate([phase_next, rows[3]]))
+
+    # --- context helpers ---------------------------------------------------------------------
+    def set_goal(self, context, goal) -> None:
+        """Change the goal parameter (used while the ``goal`` input is not connected)."""
+        context.get_mutable_numeric_parameter(self._goal_index).SetFromVector(
+            np.asarray(goal, dtype=float).reshape(self._n))
+
+    def set_start(self, context, y0, ydot0=None, phase=None) -> None:
+        """Restart from y0 (ẏ0, default 0) at ``phase`` (default the primitive's phase0)."""
+        p, n = self.primitive, self._n
+        y0 = np.asarray(y0, dtype=float).reshape(n)
+        ydot0 = np.zeros(n) if ydot0 is None else np.asarray(ydot0, float).reshape(n)
+        phase = p.phase0 if phase is None else np.asarray(phase, float).reshape(self._p)
+        context.get_mutable_numeric_parameter(self._start_index).SetFromVector(y0)
+        goal = context.get_numeric_parameter(self._goal_index).get_value()
+        rows = self._table(p.tempo, goal, y0, phase, y0, ydot0 / p.tempo, steps=1)
+        for group in range(3):
+            context.SetDiscreteState(group, rows[group][0])
