@@ -17,7 +17,8 @@ formulation of the seeds uses (seed 001 eqs (12), (17); seed 000 eq (12); seed 0
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -43,14 +44,34 @@ def _normalize(psi: np.ndarray) -> np.ndarray:
     return psi / (psi.sum(axis=1, keepdims=True) + _TINY)
 
 
+class _Normalized:
+    def normalized(self, phase: np.ndarray) -> np.ndarray:
+        """Activations divided by their sum, (T, K)."""
+        return _normalize(self.activations(phase))
+
+
 @dataclass(frozen=True, eq=False)
-class GaussianBasis:
-    """Gaussian kernels in the discrete phase s (seed 001 eq (13))."""
+class _CenteredBasis(_Normalized):
+    """K kernels of a scalar phase, each with a centre and a width."""
 
     centers: np.ndarray
     widths: np.ndarray
-    kind: str = field(default="gaussian", init=False)
-    phase_dim: int = field(default=1, init=False)
+    kind: ClassVar[str]
+    phase_dim: ClassVar[int] = 1
+
+    @property
+    def size(self) -> int:
+        return self.centers.size
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "centers": self.centers.tolist(), "widths": self.widths.tolist()}
+
+
+@dataclass(frozen=True, eq=False)
+class GaussianBasis(_CenteredBasis):
+    """Gaussian kernels in the discrete phase s (seed 001 eq (13))."""
+
+    kind: ClassVar[str] = "gaussian"
 
     @classmethod
     def along_phase(cls, n_kernels: int, alpha_s: float) -> "GaussianBasis":
@@ -66,29 +87,16 @@ class GaussianBasis:
         widths = 4.0 * np.log(2.0) / gaps**2
         return cls(centers, np.append(widths, widths[-1]))
 
-    @property
-    def size(self) -> int:
-        return self.centers.size
-
     def activations(self, phase: np.ndarray) -> np.ndarray:
         s = _as_phase(phase, 1)
         return np.exp(-self.widths * (s - self.centers) ** 2)
 
-    def normalized(self, phase: np.ndarray) -> np.ndarray:
-        return _normalize(self.activations(phase))
-
-    def to_dict(self) -> dict:
-        return {"kind": self.kind, "centers": self.centers.tolist(), "widths": self.widths.tolist()}
-
 
 @dataclass(frozen=True, eq=False)
-class VonMisesBasis:
+class VonMisesBasis(_CenteredBasis):
     """Periodic von Mises kernels in φ (seed 001 eq (18))."""
 
-    centers: np.ndarray
-    widths: np.ndarray
-    kind: str = field(default="von_mises", init=False)
-    phase_dim: int = field(default=1, init=False)
+    kind: ClassVar[str] = "von_mises"
 
     @classmethod
     def uniform(cls, n_kernels: int, width: float, offset: float = 0.0) -> "VonMisesBasis":
@@ -100,19 +108,9 @@ class VonMisesBasis:
         centers = offset + 2.0 * np.pi * np.arange(n_kernels) / n_kernels
         return cls(centers, np.full(n_kernels, float(width)))
 
-    @property
-    def size(self) -> int:
-        return self.centers.size
-
     def activations(self, phase: np.ndarray) -> np.ndarray:
         phi = _as_phase(phase, 1)
         return np.exp(self.widths * (np.cos(phi - self.centers) - 1.0))
-
-    def normalized(self, phase: np.ndarray) -> np.ndarray:
-        return _normalize(self.activations(phase))
-
-    def to_dict(self) -> dict:
-        return {"kind": self.kind, "centers": self.centers.tolist(), "widths": self.widths.tolist()}
 
 
 def tricube_gates(r: np.ndarray, mu1: float, mu2: float) -> tuple[np.ndarray, np.ndarray]:
@@ -124,7 +122,7 @@ def tricube_gates(r: np.ndarray, mu1: float, mu2: float) -> tuple[np.ndarray, np
 
 
 @dataclass(frozen=True, eq=False)
-class DiscretePeriodicBasis:
+class DiscretePeriodicBasis(_Normalized):
     """The DP-DMP basis of seed 000 eqs (12)-(16); phase samples are (r, φ).
 
     Columns are the N periodic kernels ψ_j followed by the M discrete kernels ξ_j.
@@ -136,8 +134,8 @@ class DiscretePeriodicBasis:
     discrete_widths: np.ndarray
     mu1: float
     mu2: float
-    kind: str = field(default="discrete_periodic", init=False)
-    phase_dim: int = field(default=2, init=False)
+    kind: ClassVar[str] = "discrete_periodic"
+    phase_dim: ClassVar[int] = 2
 
     @classmethod
     def along_path(cls, n_periodic: int, n_discrete: int, discrete_duration: float,
@@ -173,9 +171,6 @@ class DiscretePeriodicBasis:
         dist2 = ((plane[:, None, :] - self.discrete_centers[None, :, :]) ** 2).sum(axis=2)
         xi = a * np.exp(-self.discrete_widths * dist2)
         return np.hstack([psi, xi])
-
-    def normalized(self, phase: np.ndarray) -> np.ndarray:
-        return _normalize(self.activations(phase))
 
     def to_dict(self) -> dict:
         return {

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.signal import lfilter, ss2tf
 
-from .bases import Basis, DiscretePeriodicBasis
+from .bases import Basis
 from .phase import (DiscretePeriodicPhaseParams, discrete_phase, dp_phase, dp_phase_step,
                     periodic_phase)
 
@@ -368,7 +368,4 @@ def _expm_2x2(a_mat: np.ndarray, times: np.ndarray) -> np.ndarray:
     return c_eye[:, None, None] * np.eye(2) + c_a[:, None, None] * a_mat
 
 
-__all__ = [
-    "DmpFormulation", "DmpPrimitive", "DmpTrajectory", "PRESETS", "formulation",
-    "DiscretePeriodicBasis",
-]
+__all__ = ["DmpFormulation", "DmpPrimitive", "DmpTrajectory", "PRESETS", "formulation"]
