@@ -1,0 +1,190 @@
+"""The compliant-movement-primitive arm of seed 001: a simulated world ("truth") that the
+controller's model does not contain, driven by a DMP through joint impedance control.
+
+Truth: the LWR-4 with a 1.2 kg gripper, joint friction (``friction``), a table, a payload of
+0.5-4.5 kg grasped by a weld constraint (``grasp``) and optionally a soft obstacle.
+Controller model: the arm alone (``nominal``), or the arm plus the payload as a point mass
+at the tool centre point (M_task). The three approaches of Table I:
+
+    "robot": eq (2) with the arm's model            (M_robot)
+    "task":  eq (2) with arm + point-mass payload    (M_task; the model switches to it
+             while the payload is held)
+    "cmp":   eq (3) with the arm's model and the learned torque primitive τ_f
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.framework import Diagram, DiagramBuilder, InputPortIndex
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+
+from mpdrake.models import (add_gripper, add_lwr4, add_payload, add_soft_obstacle, add_table,
+                            payload_in_grasp_frame, set_payload_mass, table_pose_under)
+from mpdrake.systems.discrete_time_dmp import DiscreteTimeDmp
+from mpdrake.systems.dmp import DmpPrimitive
+from mpdrake.systems.torque_primitive import TorquePrimitive, TorquePrimitiveSource
+
+from .friction import JointFriction, add_joint_friction
+from .grasp import WeldGrasp, payload_pose_for_grasp
+from .impedance import CompliantImpedanceController
+
+APPROACHES = ("robot", "task", "cmp")
+GRASP_OFFSET = 0.12  # m: grasp_frame on the flange's +z (models/cmp_scene/gripper.sdf)
+
+
+@dataclass(frozen=True)
+class World:
+    """What the simulation contains. ``payload_mass`` None: no payload (and no table);
+    ``obstacle``: pose of the soft obstacle's centre, or None."""
+
+    payload_mass: float | None = 0.5
+    friction: JointFriction | None = field(default_factory=JointFriction)
+    obstacle: RigidTransform | None = None
+    time_step: float = 1e-3
+
+
+def arm_model(point_mass: float = 0.0) -> MultibodyPlant:
+    """The controller's continuous model: the arm, plus a point mass at the TCP if > 0."""
+    plant = MultibodyPlant(0.0)
+    arm = add_lwr4(plant)
+    if point_mass > 0:
+        body = plant.AddRigidBody("task_point_mass", arm,
+                                  SpatialInertia.PointMass(point_mass, np.zeros(3)))
+        plant.WeldFrames(plant.GetFrameByName("lwr4_tcp", arm), body.body_frame(),
+                         RigidTransform([0.0, 0.0, GRASP_OFFSET]))
+    plant.Finalize()
+    return plant
+
+
+@dataclass
+class CmpArm:
+    """A built CMP diagram and handles: set the run up with ``simulator()``."""
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    arm: object
+    controller: CompliantImpedanceController
+    dmp: DiscreteTimeDmp
+    grasp: WeldGrasp | None
+    world: World
+    approach: str
+    logs: dict[str, VectorLogSink]
+    models: list[MultibodyPlant]  # keeps the controller's plants alive with the diagram
+
+    def simulator(self):
+        """A simulator at the DMP's start, payload resting (not held), model "robot"."""
+        from pydrake.systems.analysis import Simulator
+        sim = Simulator(self.diagram)
+        context = sim.get_mutable_context()
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        self.plant.SetPositions(plant_context, self.arm, self.dmp.primitive.y0)
+        if self.grasp is not None:
+            self.grasp.deactivate(plant_context)
+            set_payload_mass(self.plant, plant_context, self.world.payload_mass)
+        if self.approach == "task":
+            self.select_model(context, held=False)
+        return sim
+
+    def select_model(self, root_context, held: bool) -> None:
+        """M_task: use the model with the point-mass payload while it is held."""
+        self.diagram.GetInputPort("model_select").FixValue(
+            root_context, AbstractValue.Make(InputPortIndex(1 if held else 0)))
+
+
+def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
+                  tp: TorquePrimitive | None = None, world: World = World(),
+                  damping_ratio: float = 0.7, meshcat=None, log_contact: bool = False,
+                  use_model: bool = True) -> CmpArm:
+    """Build DMP → impedance controller (eq 2 or 3; eq 26 without a model) → truth plant,
+    logging every step."""
+    if approach not in APPROACHES:
+        raise ValueError(f"approach must be one of {APPROACHES}, got {approach!r}")
+    if (approach == "cmp") != (tp is not None):
+        raise ValueError("the 'cmp' approach needs a torque primitive tp, the others none")
+    if approach == "task" and world.payload_mass is None:
+        raise ValueError("the 'task' approach models a payload; the world has none")
+    if dmp.n_dof != 7:
+        raise ValueError(f"the LWR-4 has 7 joints; the DMP has {dmp.n_dof} DOFs")
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=world.time_step)
+    arm = add_lwr4(plant)
+    add_gripper(plant, arm)
+    grasp = _add_payload_and_table(plant, dmp.y0) if world.payload_mass is not None else None
+    if world.obstacle is not None:
+        add_soft_obstacle(plant, world.obstacle)
+    plant.Finalize()
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    if world.friction is not None:
+        add_joint_friction(builder, plant, world.friction, arm)
+
+    models = [arm_model()]
+    if approach == "task":
+        models.append(arm_model(world.payload_mass))
+    controller = builder.AddNamedSystem("controller", CompliantImpedanceController(
+        models[0], stiffness, damping_ratio=damping_ratio, feedforward=approach == "cmp",
+        task_plant=models[1] if approach == "task" else None, use_model=use_model))
+    block = builder.AddNamedSystem("dmp", DiscreteTimeDmp(dmp, world.time_step))
+    arm_state = plant.get_state_output_port(arm)
+    builder.Connect(arm_state, controller.GetInputPort("estimated_state"))
+    builder.Connect(block.desired_state_output, controller.GetInputPort("desired_state"))
+    if use_model:
+        builder.Connect(block.acceleration_output, controller.GetInputPort("desired_acceleration"))
+    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port(arm))
+    if approach == "cmp":
+        source = builder.AddNamedSystem("torque_primitive", TorquePrimitiveSource(tp))
+        builder.Connect(block.phase_output, source.phase_input)
+        builder.Connect(source.torque_output, controller.GetInputPort("feedforward_torque"))
+    if approach == "task":
+        builder.ExportInput(controller.GetInputPort("model_select"), "model_select")
+    logs = {
+        "state": LogVectorOutput(arm_state, builder, world.time_step),
+        "reference": LogVectorOutput(block.desired_state_output, builder, world.time_step),
+        "phase": LogVectorOutput(block.phase_output, builder, world.time_step),
+        "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder,
+                                     world.time_step),
+        "feedback": LogVectorOutput(controller.GetOutputPort("feedback_torque"), builder,
+                                    world.time_step),
+    }
+    if use_model:
+        logs["model"] = LogVectorOutput(controller.GetOutputPort("model_torque"), builder,
+                                        world.time_step)
+    if grasp is not None:
+        logs["payload"] = LogVectorOutput(
+            plant.get_state_output_port(grasp.payload_body.model_instance()), builder,
+            world.time_step)
+    if log_contact:  # a Python call per step: only when the experiment needs the force
+        logs["contact"] = _log_contact_force(builder, plant, world.time_step)
+    return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach,
+                  logs, models)
+
+
+def _add_payload_and_table(plant: MultibodyPlant, q_pick: np.ndarray) -> WeldGrasp:
+    """Payload resting on the table exactly where the hand holds it at ``q_pick``; the
+    table's long side (y) is centred at y = 0, between the pick and the place."""
+    X_GO = payload_in_grasp_frame()
+    # Forward kinematics on a scratch plant with the same arm and gripper.
+    scratch = MultibodyPlant(0.0)
+    add_gripper(scratch, add_lwr4(scratch))
+    scratch.Finalize()
+    X_WO = payload_pose_for_grasp(scratch, scratch.CreateDefaultContext(), q_pick, X_GO)
+    top = table_pose_under(X_WO).translation()  # the payload's bottom face
+    add_table(plant, RigidTransform([top[0], 0.0, top[2]]))  # axis-aligned, long side along y
+    payload = add_payload(plant, X_WP=X_WO)
+    return WeldGrasp(plant, plant.GetFrameByName("grasp_frame"),
+                     plant.GetBodyByName("payload", payload), X_GO)
+
+
+def _log_contact_force(builder, plant, period):
+    """Log the total contact force on the gripper (N, world frame) every step."""
+    from .contact_force import GripperContactForce
+    meter = builder.AddNamedSystem("gripper_contact_force", GripperContactForce(plant))
+    builder.Connect(plant.get_contact_results_output_port(), meter.contact_results_input)
+    return LogVectorOutput(meter.force_output, builder, period)

@@ -1,0 +1,175 @@
+"""A cheap, physical grasp for pick-and-place: a SAP weld constraint switched per context.
+
+Why not fingers that close on the object?  A friction grasp by contact needs finger joints,
+finger controllers, fine contact geometry and small time steps, and it is fragile (the
+object slips or is squeezed out).  The compliant-movement-primitive experiments (Denisa et
+al. 2016) need something else: an object of known mass that loads the arm exactly like a
+held object — its weight and its inertial forces pass through the gripper into the joints
+— and that is a free body on the table before the grasp and after the release.
+
+``WeldGrasp`` gives exactly that.  Before ``Finalize()`` it adds one weld constraint between
+the gripper's grasp frame and the payload body.  SAP (Drake's convex discrete solver, which
+also solves the contacts) enforces it in the same solve, so a held payload costs one
+6-dof constraint per step.  Whether the payload is held is the constraint's active status
+in the plant context: inactive, the payload is an ordinary free body in contact with the
+table; active, it rides with the gripper.  The grasp is honest: ``try_grasp`` only
+activates the weld when the payload already is (within a tolerance) where the hand holds
+it, so the hand cannot pull a distant object into its fingers; the caller marks such an
+execution unsuccessful.  A residual pose error (below the tolerance) is removed by SAP
+within a few steps, a small impulse the tolerance bounds.
+
+Drake facts (checked with drake 1.51.1): ``MultibodyPlant.AddWeldConstraint`` needs a
+discrete plant whose solver is SAP (``get_discrete_contact_solver() == kSap``; the default
+approximation ``kLagged`` and also ``kSap``/``kSimilar`` use it, ``kTamsi`` does not) and must
+be called before ``Finalize()``.  Every constraint starts ACTIVE in a new context, so call
+:meth:`WeldGrasp.deactivate` on each context before simulating the pick.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import DiscreteContactSolver, MultibodyPlant
+from pydrake.multibody.tree import Frame, ModelInstanceIndex, RigidBody
+
+__all__ = ["WeldGrasp", "payload_pose_for_grasp"]
+
+
+class WeldGrasp:
+    """Grasp ``payload_body`` with ``gripper_frame`` by a weld constraint (build before Finalize).
+
+    Args:
+        plant: a discrete ``MultibodyPlant`` with the SAP solver, not yet finalized.
+        gripper_frame: the gripper's grasp frame G (e.g. ``grasp_frame`` of the gripper).
+        payload_body: the free payload body, with body frame O.
+        X_GO: the pose of O in G while held (``mpdrake.models.payload_in_grasp_frame()``).
+
+    Attributes:
+        constraint_id: the ``MultibodyConstraintId`` of the weld.
+
+    Raises:
+        TypeError: arguments of the wrong type.
+        ValueError: plant finalized or continuous, solver not SAP, frame or body of another
+            plant, or the payload is the gripper frame's body.
+    """
+
+    def __init__(self, plant: MultibodyPlant, gripper_frame: Frame, payload_body: RigidBody,
+                 X_GO: RigidTransform):
+        _check_plant(plant)
+        if not isinstance(gripper_frame, Frame):
+            raise TypeError(f"WeldGrasp: gripper_frame must be a Frame, "
+                            f"got {type(gripper_frame).__name__}")
+        if not isinstance(payload_body, RigidBody):
+            raise TypeError(f"WeldGrasp: payload_body must be a RigidBody, "
+                            f"got {type(payload_body).__name__}")
+        if not isinstance(X_GO, RigidTransform):
+            raise TypeError(f"WeldGrasp: X_GO must be a RigidTransform, got {type(X_GO).__name__}")
+        if gripper_frame.GetParentPlant() is not plant or payload_body.GetParentPlant() is not plant:
+            raise ValueError("WeldGrasp: gripper_frame and payload_body must belong to plant")
+        if gripper_frame.body().index() == payload_body.index():
+            raise ValueError("WeldGrasp: the payload body is the gripper frame's own body")
+        self.plant = plant
+        self.gripper_frame = gripper_frame
+        self.payload_body = payload_body
+        self.X_GO = RigidTransform(X_GO)
+        # Frame P on the gripper body A is where the payload's body frame Q = O must be.
+        X_AP = gripper_frame.GetFixedPoseInBodyFrame() @ self.X_GO
+        self.constraint_id = plant.AddWeldConstraint(
+            gripper_frame.body(), X_AP, payload_body, RigidTransform())
+
+    def grasp_error(self, plant_context) -> tuple[float, float]:
+        """(position error [m], orientation error [rad]) of the payload from X_GO."""
+        X_GO_now = self.payload_body.body_frame().CalcPose(plant_context, self.gripper_frame)
+        X_err = self.X_GO.inverse() @ X_GO_now
+        angle = AngleAxis(X_err.rotation().matrix()).angle()
+        return float(np.linalg.norm(X_err.translation())), float(abs(angle))
+
+    def try_grasp(self, plant_context, tolerance: float = 0.02,
+                  angle_tolerance: float = 0.2) -> bool:
+        """Close the hand: hold the payload if it is within tolerance of X_GO.
+
+        Returns True and activates the weld when the payload's position error is below
+        ``tolerance`` [m] and its orientation error below ``angle_tolerance`` [rad] (or when
+        it is already held); otherwise returns False and leaves the weld inactive.
+
+        Raises:
+            ValueError: a tolerance is not finite and > 0.
+        """
+        for name, value in (("tolerance", tolerance), ("angle_tolerance", angle_tolerance)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"try_grasp(): {name} must be finite and > 0, got {value}")
+        if self.is_held(plant_context):
+            return True
+        position_error, angle_error = self.grasp_error(plant_context)
+        if position_error < tolerance and angle_error < angle_tolerance:
+            self.plant.SetConstraintActiveStatus(plant_context, self.constraint_id, True)
+            return True
+        return False
+
+    def release(self, plant_context) -> None:
+        """Open the hand: the payload becomes a free body again (it falls or rests)."""
+        self.deactivate(plant_context)
+
+    def deactivate(self, plant_context) -> None:
+        """Make the weld inactive in ``plant_context``; call it on every new context."""
+        self.plant.SetConstraintActiveStatus(plant_context, self.constraint_id, False)
+
+    def is_held(self, plant_context) -> bool:
+        """Whether the weld is active, i.e. the payload is held, in ``plant_context``."""
+        return self.plant.GetConstraintActiveStatus(plant_context, self.constraint_id)
+
+
+def payload_pose_for_grasp(plant: MultibodyPlant, plant_context, q_pick, X_GO: RigidTransform,
+                           *, grasp_frame: Frame | None = None,
+                           arm_instance: ModelInstanceIndex | None = None) -> RigidTransform:
+    """X_WO: where the payload must rest so that the hand holds it with the arm at ``q_pick``.
+
+    Forward kinematics of the grasp frame at ``q_pick`` composed with ``X_GO``; the scene
+    builder places the payload there (and the table under it, ``table_pose_under``).
+    ``plant_context`` is not modified (a clone is used).
+
+    Args:
+        q_pick: positions of ``arm_instance`` (default: the instance named ``lwr4``).
+        grasp_frame: default: the plant's only frame named ``grasp_frame``.
+
+    Raises:
+        ValueError: no such arm or frame, or ``q_pick`` has the wrong size or is not finite.
+    """
+    if not isinstance(X_GO, RigidTransform):
+        raise TypeError(f"payload_pose_for_grasp(): X_GO must be a RigidTransform, "
+                        f"got {type(X_GO).__name__}")
+    if grasp_frame is None:
+        if not plant.HasFrameNamed("grasp_frame"):
+            raise ValueError("payload_pose_for_grasp(): the plant has no frame 'grasp_frame'; "
+                             "add the gripper (mpdrake.models.add_gripper) or pass grasp_frame")
+        grasp_frame = plant.GetFrameByName("grasp_frame")
+    if arm_instance is None:
+        if not plant.HasModelInstanceNamed("lwr4"):
+            raise ValueError("payload_pose_for_grasp(): no model instance 'lwr4'; "
+                             "pass arm_instance")
+        arm_instance = plant.GetModelInstanceByName("lwr4")
+    q_pick = np.asarray(q_pick, dtype=float)
+    n = plant.num_positions(arm_instance)
+    if q_pick.shape != (n,) or not np.all(np.isfinite(q_pick)):
+        raise ValueError(f"payload_pose_for_grasp(): q_pick must be {n} finite positions, "
+                         f"got shape {q_pick.shape}")
+    context = plant_context.Clone()
+    plant.SetPositions(context, arm_instance, q_pick)
+    return grasp_frame.CalcPoseInWorld(context) @ X_GO
+
+
+def _check_plant(plant) -> None:
+    if not isinstance(plant, MultibodyPlant):
+        raise TypeError(f"WeldGrasp: plant must be a MultibodyPlant, got {type(plant).__name__}")
+    if plant.is_finalized():
+        raise ValueError("WeldGrasp: build it before plant.Finalize() "
+                         "(Drake adds constraints only to an unfinalized plant)")
+    if not plant.time_step() > 0:
+        raise ValueError("WeldGrasp: the plant is continuous; weld constraints need a discrete "
+                         "plant (time_step > 0) with the SAP solver")
+    if plant.get_discrete_contact_solver() != DiscreteContactSolver.kSap:
+        raise ValueError(
+            "WeldGrasp: weld constraints need the SAP solver, the plant uses "
+            f"{plant.get_discrete_contact_solver()}; call plant.set_discrete_contact_approximation"
+            "(DiscreteContactApproximation.kLagged) (Drake's default) or kSap first")

@@ -1,0 +1,107 @@
+"""Joint impedance control with inverse dynamics: seed 001 eqs (2) and (3), from Drake parts."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.controllers import InverseDynamics, PidController
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Adder, PortSwitch
+
+
+def _per_joint(value, n: int, name: str) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    try:
+        v = np.broadcast_to(v, (n,)).copy()
+    except ValueError:
+        raise ValueError(f"{name} must be a scalar or have {n} entries, got shape {v.shape}") from None
+    if not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise ValueError(f"{name} must be finite and > 0 for every joint, got {v}")
+    return v
+
+
+def damping_for(model_plant: MultibodyPlant, stiffness: np.ndarray, damping_ratio: float,
+                q: np.ndarray | None = None) -> np.ndarray:
+    """D_i = 2 ζ sqrt(K_i M_ii(q)): per-joint damping ratio ζ against the model's mass matrix
+    diagonal (rotor inertia included) at q (default: the plant's default positions).
+    Seed 001 gives no damping; this is the usual choice of joint impedance controllers."""
+    if not damping_ratio > 0:
+        raise ValueError(f"damping_ratio must be > 0, got {damping_ratio}")
+    context = model_plant.CreateDefaultContext()
+    if q is not None:
+        model_plant.SetPositions(context, q)
+    mass = np.diag(model_plant.CalcMassMatrix(context))
+    return 2.0 * damping_ratio * np.sqrt(stiffness * mass)
+
+
+class CompliantImpedanceController(Diagram):
+    """Joint impedance control of seed 001:
+
+        standard (2): τ_u = K (q_d − q) + D (q̇_d − q̇) + f_dynamic(q, q̇, q̈_d)
+        CMP      (3): τ_u = K (q_d − q) + D (q̇_d − q̇) + τ_f + f_dynamic(q, q̇, q̈_d)
+        no model (26): τ_u = K (q_d − q) + D (q̇_d − q̇) [+ τ_f]     (``use_model=False``)
+
+    f_dynamic is Drake's ``InverseDynamics`` of ``model_plant`` (the controller's model, not
+    the simulated truth), evaluated at the measured state and the desired acceleration
+    (gravity and Coriolis included); the K, D terms are Drake's ``PidController`` (no I).
+    With ``task_plant`` (the model plus the task, e.g. the object as a point mass: M_task),
+    the input ``model_select`` (an ``InputPortIndex``: 0 = model_plant, 1 = task_plant)
+    chooses which model's inverse dynamics is used, e.g. switched at pick and place.
+
+    Inputs: ``estimated_state`` [q, q̇], ``desired_state`` [q_d, q̇_d], ``desired_acceleration``
+    q̈_d (with a model), ``feedforward_torque`` τ_f (only with ``feedforward=True``),
+    ``model_select`` (only with ``task_plant``).
+    Outputs: ``actuation`` τ_u, ``feedback_torque`` (the K, D terms), ``model_torque``
+    (f_dynamic, with a model). Stiffness K (Nm/rad) per joint or scalar, > 0; damping D per joint, or from
+    ``damping_ratio`` ζ via ``damping_for``.
+    """
+
+    def __init__(self, model_plant: MultibodyPlant, stiffness, damping=None, *,
+                 damping_ratio: float = 0.7, feedforward: bool = True,
+                 task_plant: MultibodyPlant | None = None, use_model: bool = True) -> None:
+        Diagram.__init__(self)
+        n = model_plant.num_positions()
+        self.stiffness = _per_joint(stiffness, n, "stiffness")
+        self.damping = (damping_for(model_plant, self.stiffness, damping_ratio)
+                        if damping is None else _per_joint(damping, n, "damping"))
+        builder = DiagramBuilder()
+        pid = builder.AddNamedSystem("impedance",
+                                     PidController(self.stiffness, np.zeros(n), self.damping))
+        terms = [pid.get_output_port_control()]
+        builder.ExportInput(pid.get_input_port_estimated_state(), "estimated_state")
+        builder.ExportInput(pid.get_input_port_desired_state(), "desired_state")
+        if use_model:
+            terms.append(self._add_model(builder, model_plant, task_plant))
+        elif task_plant is not None:
+            raise ValueError("a task_plant needs use_model=True")
+        adder = builder.AddNamedSystem("sum", Adder(len(terms) + feedforward, n))
+        for i, term in enumerate(terms):
+            builder.Connect(term, adder.get_input_port(i))
+        if feedforward:
+            builder.ExportInput(adder.get_input_port(len(terms)), "feedforward_torque")
+        builder.ExportOutput(adder.get_output_port(), "actuation")
+        builder.ExportOutput(pid.get_output_port_control(), "feedback_torque")
+        if use_model:
+            builder.ExportOutput(terms[1], "model_torque")
+        builder.BuildInto(self)
+
+    @staticmethod
+    def _add_model(builder, model_plant, task_plant):
+        """f_dynamic from InverseDynamics (and the M_task switch); returns its output port."""
+        n = model_plant.num_positions()
+        model = builder.AddNamedSystem("model_dynamics", InverseDynamics(model_plant))
+        builder.ConnectInput("estimated_state", model.get_input_port_estimated_state())
+        builder.ExportInput(model.get_input_port_desired_acceleration(), "desired_acceleration")
+        if task_plant is None:
+            return model.get_output_port_generalized_force()
+        if task_plant.num_positions() != n:
+            raise ValueError(f"task_plant has {task_plant.num_positions()} positions, "
+                             f"model_plant {n}")
+        task = builder.AddNamedSystem("task_dynamics", InverseDynamics(task_plant))
+        builder.ConnectInput("estimated_state", task.get_input_port_estimated_state())
+        builder.ConnectInput("desired_acceleration", task.get_input_port_desired_acceleration())
+        switch = builder.AddNamedSystem("model_switch", PortSwitch(n))
+        builder.Connect(model.get_output_port_generalized_force(), switch.DeclareInputPort("robot"))
+        builder.Connect(task.get_output_port_generalized_force(), switch.DeclareInputPort("task"))
+        builder.ExportInput(switch.get_port_selector_input_port(), "model_select")
+        return switch.get_output_port()

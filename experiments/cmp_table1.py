@@ -1,0 +1,170 @@
+"""Seed 001 Table I and Fig. 2: pick-and-place at five masses and eight stiffnesses with
+M_robot, M_task and CMP, scored by the maximum TCP error e_m (eq 43) in mm.
+
+One demonstrated trajectory (``pick_place``), one DMP; five CMPs learned with the high-gain
+controller (24) at the masses of eq (40); every mass executed at every k_s of eq (42) with
+the three approaches: 5 learning runs + 120 executions.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mpdrake.learning.dmp_fit import fit_dmp
+from mpdrake.systems.torque_primitive import save_cmp
+
+from .cmp_execution import PLACE_TOLERANCE, ToolKinematics, execute, learn_cmp
+from .pick_place import pick_place_demo
+
+MASSES = (0.5, 1.5, 2.5, 3.5, 4.5)  # kg, eq (40)
+STIFFNESSES = (10, 25, 50, 125, 250, 500, 1000, 2000)  # Nm/rad, eq (42)
+APPROACHES = ("robot", "task", "cmp")
+LABELS = {"robot": "M_robot", "task": "M_task", "cmp": "CMP"}
+# Seed 001 Table I, means (std) in mm, for the note and the plot.
+PAPER_MEAN = {
+    "robot": (285, 225, 170, 88.3, 52.7, 30, 17.4, 10.8),
+    "task": (119, 53.6, 30.7, 15.1, 9.43, 7.22, 6.67, 6.46),
+    "cmp": (36, 15.4, 8.71, 6.24, 6.35, 6.83, 7.12, 7.22),
+}
+
+
+@dataclass
+class Table1Result:
+    masses: tuple
+    stiffnesses: tuple
+    error_mm: dict = field(default_factory=dict)  # approach → (masses, stiffnesses) array
+    success: dict = field(default_factory=dict)  # approach → bool array of the same shape
+    wall: float = 0.0
+    files: dict = field(default_factory=dict)
+
+    def mean(self, approach: str) -> np.ndarray:
+        return self.error_mm[approach].mean(axis=0)
+
+    def std(self, approach: str) -> np.ndarray:
+        return self.error_mm[approach].std(axis=0)
+
+    def markdown(self) -> str:
+        """The paper's layout: per approach one row a mass, then mean (std); * = failed."""
+        head = "| | | " + " | ".join(f"{k:g}" for k in self.stiffnesses) + " |"
+        lines = [head, "|" + "---|" * (len(self.stiffnesses) + 2)]
+        for approach in APPROACHES:
+            err, ok = self.error_mm[approach], self.success[approach]
+            for i, m in enumerate(self.masses):
+                cells = [f"{e:.3g}{'' if s else '*'}" for e, s in zip(err[i], ok[i])]
+                lines.append(f"| {LABELS[approach] if i == 0 else ''} | {m:g} kg | "
+                             + " | ".join(cells) + " |")
+            cells = [f"{mu:.3g} ({sd:.3g})" for mu, sd in zip(self.mean(approach), self.std(approach))]
+            lines.append("| | mean | " + " | ".join(cells) + " |")
+        lines.append(f"\n`*` unsuccessful: the grasp failed (gripper > 2 cm from the object at "
+                     f"the grasp) or the released object rests > {PLACE_TOLERANCE * 1e3:.0f} mm "
+                     f"from its demonstrated place. All errors in mm.")
+        return "\n".join(lines)
+
+    def checks(self) -> dict[str, bool]:
+        """The paper's findings as inequalities."""
+        ks = np.asarray(self.stiffnesses)
+        low = ks <= 250
+        robot, task, cmp = (self.mean(a) for a in APPROACHES)
+        out = {"CMP < M_task < M_robot at every k_s <= 250":
+               bool(np.all(cmp[low] < task[low]) and np.all(task[low] < robot[low]))}
+        if 50 in self.stiffnesses:
+            j = self.stiffnesses.index(50)
+            out["CMP at least 10x below M_robot at k_s = 50"] = bool(cmp[j] * 10 <= robot[j])
+        down_to_25 = ks >= 25
+        out["CMP succeeds at every mass down to k_s = 25"] = bool(
+            np.all(self.success["cmp"][:, down_to_25]))
+        return out
+
+    def summary(self) -> str:
+        lines = ["Seed 001 Table I (e_m in mm; ours):", self.markdown(), ""]
+        lines += [f"{'holds' if ok else 'FAILS'}: {name}" for name, ok in self.checks().items()]
+        lines.append(f"wall time {self.wall:.1f} s")
+        lines += [f"wrote {p}" for p in self.files.values()]
+        return "\n".join(lines)
+
+
+def run(out_dir: str | Path = "out/cmp-table1", *, quick: bool = False,
+        masses=None, stiffnesses=None, progress: bool = True) -> Table1Result:
+    """The whole table (``quick``: masses 1.5, 4.5 kg × k_s 25, 50, 250)."""
+    masses = tuple(masses or ((1.5, 4.5) if quick else MASSES))
+    stiffnesses = tuple(stiffnesses or ((25, 50, 250) if quick else STIFFNESSES))
+    start = time.perf_counter()
+    t, q = pick_place_demo()
+    dmp = fit_dmp(t, q, "denisa2016_discrete")
+    kinematics = ToolKinematics()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result = Table1Result(masses, stiffnesses)
+    cmps = {}
+    total = len(masses) * (1 + len(stiffnesses) * len(APPROACHES))
+    done = 0
+    for m in masses:
+        cmps[m], _ = learn_cmp(dmp, m, kinematics=kinematics)
+        save_cmp(cmps[m], out / f"cmp_{m:g}kg.json")
+        done += 1
+        _progress(progress, done, total, f"learned CMP {m:g} kg")
+    for approach in APPROACHES:
+        err = np.zeros((len(masses), len(stiffnesses)))
+        ok = np.zeros_like(err, dtype=bool)
+        for i, m in enumerate(masses):
+            for j, ks in enumerate(stiffnesses):
+                run_ = execute(dmp, approach, ks, m, cmp=cmps[m] if approach == "cmp" else None,
+                               kinematics=kinematics)
+                err[i, j], ok[i, j] = 1e3 * run_.max_error, run_.success
+                done += 1
+                _progress(progress, done, total, f"{LABELS[approach]} {m:g} kg k_s={ks:g}")
+        result.error_mm[approach], result.success[approach] = err, ok
+    result.wall = time.perf_counter() - start
+    result.files.update(_write(out, result))
+    return result
+
+
+def _progress(enabled: bool, done: int, total: int, label: str) -> None:
+    if not enabled:
+        return
+    bar = "#" * (30 * done // total)
+    end = "\n" if done == total else ""
+    sys.stderr.write(f"\rTable I [{bar:<30s}] {done:3d}/{total} {label:<32s}{end}")
+    sys.stderr.flush()
+
+
+def _write(out: Path, result: Table1Result) -> dict:
+    files = {"csv": out / "table1.csv", "markdown": out / "table1.md", "plot": out / "fig2.png"}
+    with files["csv"].open("w") as f:
+        f.write("approach,mass_kg,stiffness_nm_per_rad,e_m_mm,success\n")
+        for approach in APPROACHES:
+            for i, m in enumerate(result.masses):
+                for j, ks in enumerate(result.stiffnesses):
+                    f.write(f"{approach},{m:g},{ks:g},{result.error_mm[approach][i, j]:.6g},"
+                            f"{int(result.success[approach][i, j])}\n")
+    files["markdown"].write_text(result.markdown() + "\n")
+    _plot(files["plot"], result)
+    return files
+
+
+def _plot(path: Path, result: Table1Result) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ks = np.asarray(result.stiffnesses, dtype=float)
+    for approach, color in zip(APPROACHES, ("C3", "C1", "C2")):
+        ax.errorbar(ks, result.mean(approach), yerr=result.std(approach), color=color,
+                    marker="o", capsize=3, label=f"{LABELS[approach]} (ours)")
+        paper = np.array([PAPER_MEAN[approach][STIFFNESSES.index(k)] for k in result.stiffnesses])
+        ax.plot(ks, paper, color=color, ls=":", marker="x", label=f"{LABELS[approach]} (paper)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("stiffness k_s [Nm/rad]")
+    ax.set_ylabel("max TCP error e_m [mm]")
+    ax.set_title("Seed 001 Fig. 2: mean and std of e_m over the masses")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

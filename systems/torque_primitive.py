@@ -1,0 +1,125 @@
+"""Torque primitives (TP) and compliant movement primitives (CMP), seed 001 Section III.
+
+A TP encodes task-specific joint torques over the same phase as a DMP:
+
+    discrete (29):  τ(s) = Σ w ψ_b(s) / Σ ψ_b(s)   for s ≥ s_ε,   τ(s_ε) for s < s_ε,
+    periodic (30):  τ(φ) = Σ w Γ_b(φ) / Σ Γ_b(φ),
+
+with the DMP's kernels (Gaussian in s, von Mises in φ). s_ε is the last phase of the recording,
+so the final learned torque is held if the CMP runs past its end. A CMP (eq 4) is a DMP and a
+TP driven by one canonical system.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from mpdrake.files import read_versioned, write_versioned
+
+from .bases import Basis, GaussianBasis, basis_from_dict
+from .dmp import DmpPrimitive
+from .dmp_io import primitive_from_dict, primitive_to_dict
+
+
+@dataclass(frozen=True, eq=False)
+class TorquePrimitive:
+    """Weights (K, n) over ``basis``; ``phase_floor`` = s_ε for discrete TPs (None: periodic)."""
+
+    basis: Basis
+    weights: np.ndarray
+    phase_floor: float | None = None
+
+    def __post_init__(self) -> None:
+        w = np.ascontiguousarray(self.weights, dtype=float)
+        if w.ndim != 2 or w.shape[0] != self.basis.size:
+            raise ValueError(f"TP weights must have shape ({self.basis.size}, n_joints), "
+                             f"got {w.shape}")
+        if not np.all(np.isfinite(w)):
+            raise ValueError("TP weights contain NaN or inf")
+        object.__setattr__(self, "weights", w)
+        if isinstance(self.basis, GaussianBasis) != (self.phase_floor is not None):
+            raise ValueError("a discrete TP (Gaussian basis) needs phase_floor s_ε; "
+                             "a periodic TP has none")
+
+    @property
+    def n_joints(self) -> int:
+        return self.weights.shape[1]
+
+    def torque(self, phase: np.ndarray) -> np.ndarray:
+        """τ at phase samples (T,) or (T, 1) → (T, n), eqs (29)-(30)."""
+        phase = np.asarray(phase, dtype=float).reshape(-1, 1)
+        if self.phase_floor is not None:
+            phase = np.maximum(phase, self.phase_floor)  # eq (29): hold τ(s_ε) below s_ε
+        return self.basis.normalized(phase) @ self.weights
+
+    def to_dict(self) -> dict:
+        return {"basis": self.basis.to_dict(), "weights": self.weights.tolist(),
+                "phase_floor": self.phase_floor}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "TorquePrimitive":
+        try:
+            return cls(basis_from_dict(data["basis"]), np.asarray(data["weights"], dtype=float),
+                       data["phase_floor"])
+        except KeyError as err:
+            raise ValueError(f"torque primitive data is missing the field {err}") from None
+
+
+class TorquePrimitiveSource(LeafSystem):
+    """A TP as a Drake system: input ``phase`` (1) from the CMP's canonical system, output
+    ``torque`` (n) = τ(phase) of seed 001 eq (29) or (30), the feedforward τ_f of eq (3)."""
+
+    def __init__(self, tp: TorquePrimitive) -> None:
+        super().__init__()
+        self.tp = tp
+        self.phase_input = self.DeclareVectorInputPort("phase", 1)
+        self.torque_output = self.DeclareVectorOutputPort(
+            "torque", tp.n_joints, self._calc_torque,
+            prerequisites_of_calc={self.phase_input.ticket()})
+
+    def _calc_torque(self, context, output) -> None:
+        output.SetFromVector(self.tp.torque(self.phase_input.Eval(context))[0])
+
+
+@dataclass(frozen=True, eq=False)
+class CompliantMovementPrimitive:
+    """A CMP (seed 001 eq (4), (34)): DMP + TP sharing a phase, and the query it was learned
+    at (e.g. {"mass_kg": 2.5})."""
+
+    dmp: DmpPrimitive
+    tp: TorquePrimitive
+    query: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.tp.n_joints != self.dmp.n_dof:
+            raise ValueError(f"the TP has {self.tp.n_joints} joints, the DMP {self.dmp.n_dof}")
+        if self.dmp.formulation.phase_dim != 1:
+            raise ValueError("CMPs use a discrete or periodic DMP (a scalar phase)")
+
+
+CMP_KIND, CMP_VERSION = "cmp", 1
+
+
+def save_cmp(cmp: CompliantMovementPrimitive, path: str | os.PathLike) -> Path:
+    """Versioned JSON file of kind "cmp" (see ``mpdrake.files``)."""
+    return write_versioned(path, CMP_KIND, CMP_VERSION, {
+        "dmp": primitive_to_dict(cmp.dmp), "tp": cmp.tp.to_dict(), "query": dict(cmp.query)})
+
+
+def load_cmp(path: str | os.PathLike) -> CompliantMovementPrimitive:
+    _, payload = read_versioned(path, CMP_KIND, CMP_VERSION)
+    try:
+        return CompliantMovementPrimitive(primitive_from_dict(payload["dmp"]),
+                                          TorquePrimitive.from_dict(payload["tp"]),
+                                          dict(payload.get("query", {})))
+    except KeyError as err:
+        raise ValueError(f"{path}: CMP data is missing the field {err}") from None
+
+
+__all__ = ["TorquePrimitive", "TorquePrimitiveSource", "CompliantMovementPrimitive",
+           "save_cmp", "load_cmp"]
