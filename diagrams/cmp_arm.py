@@ -17,11 +17,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
-from pydrake.multibody.tree import SpatialInertia
-from pydrake.systems.framework import Diagram, DiagramBuilder, InputPortIndex
+from pydrake.multibody.tree import RotationalInertia, SpatialInertia
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from mpdrake.models import (add_gripper, add_lwr4, add_payload, add_soft_obstacle, add_table,
@@ -32,7 +31,7 @@ from mpdrake.systems.torque_primitive import TorquePrimitive, TorquePrimitiveSou
 
 from .friction import JointFriction, add_joint_friction
 from .grasp import WeldGrasp, payload_pose_for_grasp
-from .impedance import CompliantImpedanceController
+from .impedance import CompliantImpedanceController, select_model
 
 APPROACHES = ("robot", "task", "cmp")
 GRASP_OFFSET = 0.12  # m: grasp_frame on the flange's +z (models/cmp_scene/gripper.sdf)
@@ -54,8 +53,9 @@ def arm_model(point_mass: float = 0.0) -> MultibodyPlant:
     plant = MultibodyPlant(0.0)
     arm = add_lwr4(plant)
     if point_mass > 0:
-        body = plant.AddRigidBody("task_point_mass", arm,
-                                  SpatialInertia.PointMass(point_mass, np.zeros(3)))
+        point = SpatialInertia.MakeFromCentralInertia(point_mass, np.zeros(3),
+                                                      RotationalInertia(0.0, 0.0, 0.0))
+        body = plant.AddRigidBody("task_point_mass", arm, point)
         plant.WeldFrames(plant.GetFrameByName("lwr4_tcp", arm), body.body_frame(),
                          RigidTransform([0.0, 0.0, GRASP_OFFSET]))
     plant.Finalize()
@@ -93,8 +93,8 @@ class CmpArm:
 
     def select_model(self, root_context, held: bool) -> None:
         """M_task: use the model with the point-mass payload while it is held."""
-        self.diagram.GetInputPort("model_select").FixValue(
-            root_context, AbstractValue.Make(InputPortIndex(1 if held else 0)))
+        select_model(self.diagram.GetInputPort("model_select"), root_context,
+                     "task" if held else "robot")
 
 
 def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",

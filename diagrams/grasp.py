@@ -8,15 +8,18 @@ held object — its weight and its inertial forces pass through the gripper into
 — and that is a free body on the table before the grasp and after the release.
 
 ``WeldGrasp`` gives exactly that.  Before ``Finalize()`` it adds one weld constraint between
-the gripper's grasp frame and the payload body.  SAP (Drake's convex discrete solver, which
-also solves the contacts) enforces it in the same solve, so a held payload costs one
-6-dof constraint per step.  Whether the payload is held is the constraint's active status
-in the plant context: inactive, the payload is an ordinary free body in contact with the
-table; active, it rides with the gripper.  The grasp is honest: ``try_grasp`` only
-activates the weld when the payload already is (within a tolerance) where the hand holds
-it, so the hand cannot pull a distant object into its fingers; the caller marks such an
-execution unsuccessful.  A residual pose error (below the tolerance) is removed by SAP
-within a few steps, a small impulse the tolerance bounds.
+the payload and a "carriage" on the gripper: a chain of three prismatic and three revolute
+joints from the nominal hold pose X_GO, always locked (``Joint.Lock``), with 1 g links.
+SAP (Drake's convex discrete solver, which also solves the contacts) enforces the weld and
+the locks in the same solve, so a held payload costs one 6-dof constraint per step.
+Whether the payload is held is the constraint's active status in the plant context:
+inactive, the payload is an ordinary free body in contact with the table; active, it rides
+with the gripper.  ``try_grasp`` closes the hand only when the payload is (within a
+tolerance) where the hand holds it; it then sets the locked carriage to the payload's actual
+pose relative to the hand and activates the weld, so the fingers take the object where it
+is, as a real hand does, instead of yanking it over the residual offset (a rigid weld at a
+fixed X_GO pulls a payload 3 mm off in a few steps, with torque spikes of 100 N·m that would
+swamp every tracking error the experiments measure).
 
 Drake facts (checked with drake 1.51.1): ``MultibodyPlant.AddWeldConstraint`` needs a
 discrete plant whose solver is SAP (``get_discrete_contact_solver() == kSap``; the default
@@ -29,9 +32,10 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import DiscreteContactSolver, MultibodyPlant
-from pydrake.multibody.tree import Frame, ModelInstanceIndex, RigidBody
+from pydrake.multibody.tree import (FixedOffsetFrame, Frame, ModelInstanceIndex, PrismaticJoint,
+                                    RevoluteJoint, RigidBody, SpatialInertia)
 
 __all__ = ["WeldGrasp", "payload_pose_for_grasp"]
 
@@ -73,10 +77,9 @@ class WeldGrasp:
         self.gripper_frame = gripper_frame
         self.payload_body = payload_body
         self.X_GO = RigidTransform(X_GO)
-        # Frame P on the gripper body A is where the payload's body frame Q = O must be.
-        X_AP = gripper_frame.GetFixedPoseInBodyFrame() @ self.X_GO
+        self._carriage = _add_carriage(plant, gripper_frame, self.X_GO)
         self.constraint_id = plant.AddWeldConstraint(
-            gripper_frame.body(), X_AP, payload_body, RigidTransform())
+            self._carriage[-1].child_body(), RigidTransform(), payload_body, RigidTransform())
 
     def grasp_error(self, plant_context) -> tuple[float, float]:
         """(position error [m], orientation error [rad]) of the payload from X_GO."""
@@ -103,17 +106,36 @@ class WeldGrasp:
             return True
         position_error, angle_error = self.grasp_error(plant_context)
         if position_error < tolerance and angle_error < angle_tolerance:
+            self._set_carriage(plant_context, self._offset(plant_context))
             self.plant.SetConstraintActiveStatus(plant_context, self.constraint_id, True)
             return True
         return False
+
+    def _offset(self, plant_context) -> RigidTransform:
+        """The payload's pose relative to the nominal hold pose X_GO."""
+        X_GO_now = self.payload_body.body_frame().CalcPose(plant_context, self.gripper_frame)
+        return self.X_GO.inverse() @ X_GO_now
+
+    def _set_carriage(self, plant_context, X_offset: RigidTransform) -> None:
+        """Locked joints x, y, z, yaw, pitch, roll realise X_offset = T(p) Rz Ry Rx."""
+        rpy = RollPitchYaw(X_offset.rotation())
+        values = (*X_offset.translation(), rpy.yaw_angle(), rpy.pitch_angle(), rpy.roll_angle())
+        for joint, value in zip(self._carriage, values):
+            if isinstance(joint, PrismaticJoint):
+                joint.set_translation(plant_context, value)
+            else:
+                joint.set_angle(plant_context, value)
+            joint.Lock(plant_context)
 
     def release(self, plant_context) -> None:
         """Open the hand: the payload becomes a free body again (it falls or rests)."""
         self.deactivate(plant_context)
 
     def deactivate(self, plant_context) -> None:
-        """Make the weld inactive in ``plant_context``; call it on every new context."""
+        """Make the weld inactive in ``plant_context`` and lock the carriage at X_GO; call it
+        on every new context."""
         self.plant.SetConstraintActiveStatus(plant_context, self.constraint_id, False)
+        self._set_carriage(plant_context, RigidTransform())
 
     def is_held(self, plant_context) -> bool:
         """Whether the weld is active, i.e. the payload is held, in ``plant_context``."""
@@ -157,6 +179,25 @@ def payload_pose_for_grasp(plant: MultibodyPlant, plant_context, q_pick, X_GO: R
     context = plant_context.Clone()
     plant.SetPositions(context, arm_instance, q_pick)
     return grasp_frame.CalcPoseInWorld(context) @ X_GO
+
+
+def _add_carriage(plant: MultibodyPlant, gripper_frame: Frame, X_GO: RigidTransform) -> list:
+    """Six joints (x, y, z prismatic; z, y, x revolute) from X_GO on the gripper, with 1 g
+    links; locked at run time, they only place the weld where the payload was grasped."""
+    instance = gripper_frame.model_instance()
+    parent = plant.AddFrame(FixedOffsetFrame("grasp_carriage_origin", gripper_frame, X_GO))
+    link_inertia = SpatialInertia.SolidSphereWithMass(1e-3, 0.005)
+    joints = []
+    axes = [("x", [1, 0, 0], PrismaticJoint), ("y", [0, 1, 0], PrismaticJoint),
+            ("z", [0, 0, 1], PrismaticJoint), ("yaw", [0, 0, 1], RevoluteJoint),
+            ("pitch", [0, 1, 0], RevoluteJoint), ("roll", [1, 0, 0], RevoluteJoint)]
+    for name, axis, kind in axes:
+        link = plant.AddRigidBody(f"grasp_carriage_{name}", instance, link_inertia)
+        joint = plant.AddJoint(kind(f"grasp_carriage_{name}", parent, link.body_frame(),
+                                    np.array(axis, dtype=float)))
+        joints.append(joint)
+        parent = link.body_frame()
+    return joints
 
 
 def _check_plant(plant) -> None:

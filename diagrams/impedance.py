@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.controllers import InverseDynamics, PidController
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, InputPortIndex
 from pydrake.systems.primitives import Adder, PortSwitch
 
 
@@ -34,6 +34,20 @@ def damping_for(model_plant: MultibodyPlant, stiffness: np.ndarray, damping_rati
     return 2.0 * damping_ratio * np.sqrt(stiffness * mass)
 
 
+# PortSwitch selects by the index of its own input port: "robot" and "task" (same for every
+# controller, since each switch declares them in this order).
+MODEL_CHOICES: dict[str, int] = {}
+
+
+def select_model(model_select_port, context, name: str) -> None:
+    """Fix a controller's (or its diagram's) ``model_select`` input to "robot" or "task"."""
+    if name not in ("robot", "task"):
+        raise ValueError(f"model must be 'robot' or 'task', got {name!r}")
+    value = model_select_port.Allocate()
+    value.set_value(InputPortIndex(MODEL_CHOICES[name]))
+    model_select_port.FixValue(context, value)
+
+
 class CompliantImpedanceController(Diagram):
     """Joint impedance control of seed 001:
 
@@ -45,8 +59,8 @@ class CompliantImpedanceController(Diagram):
     the simulated truth), evaluated at the measured state and the desired acceleration
     (gravity and Coriolis included); the K, D terms are Drake's ``PidController`` (no I).
     With ``task_plant`` (the model plus the task, e.g. the object as a point mass: M_task),
-    the input ``model_select`` (an ``InputPortIndex``: 0 = model_plant, 1 = task_plant)
-    chooses which model's inverse dynamics is used, e.g. switched at pick and place.
+    the abstract input ``model_select`` chooses which model's inverse dynamics is used, e.g.
+    switched at pick and place: fix it with ``select_model(port, context, "task")``.
 
     Inputs: ``estimated_state`` [q, q̇], ``desired_state`` [q_d, q̇_d], ``desired_acceleration``
     q̈_d (with a model), ``feedforward_torque`` τ_f (only with ``feedforward=True``),
@@ -101,7 +115,9 @@ class CompliantImpedanceController(Diagram):
         builder.ConnectInput("estimated_state", task.get_input_port_estimated_state())
         builder.ConnectInput("desired_acceleration", task.get_input_port_desired_acceleration())
         switch = builder.AddNamedSystem("model_switch", PortSwitch(n))
-        builder.Connect(model.get_output_port_generalized_force(), switch.DeclareInputPort("robot"))
-        builder.Connect(task.get_output_port_generalized_force(), switch.DeclareInputPort("task"))
+        for name, source in (("robot", model), ("task", task)):
+            port = switch.DeclareInputPort(name)
+            builder.Connect(source.get_output_port_generalized_force(), port)
+            MODEL_CHOICES[name] = port.get_index()
         builder.ExportInput(switch.get_port_selector_input_port(), "model_select")
         return switch.get_output_port()

@@ -150,7 +150,8 @@ def test_scene_parses_and_finalizes_with_all_models():
         "gripper", "table", "payload", "soft_obstacle"]
     # Only the payload moves freely; the table and the obstacle are welded to the world.
     assert [plant.get_body(b).name() for b in plant.GetFloatingBaseBodies()] == ["payload"]
-    assert plant.num_positions() == 7 + 7 and plant.num_actuated_dofs() == 7
+    # Arm, free payload, and the grasp's six locked carriage joints.
+    assert plant.num_positions() == 7 + 7 + 6 and plant.num_actuated_dofs() == 7
     assert plant.num_constraints() == 1
     # Drake 1.51 default: the lagged approximation, solved by SAP (needed for the weld).
     assert plant.get_discrete_contact_approximation() == DiscreteContactApproximation.kLagged
@@ -399,7 +400,8 @@ def test_pick_carry_release_in_closed_loop(q_up):
     assert contacts.num_point_pair_contacts() == 0
 
     # The unmodelled gripper makes the arm sag a little; within tolerance: grasped.
-    assert grasp.grasp_error(context)[0] < 0.02
+    grasped_at = grasp.grasp_error(context)[0]
+    assert grasped_at < 0.02
     assert grasp.try_grasp(context)
     sim.AdvanceTo(1.0)
 
@@ -409,7 +411,8 @@ def test_pick_carry_release_in_closed_loop(q_up):
         sim.AdvanceTo(t)
         errors.append(grasp.grasp_error(context)[0])
         z.append(body.EvalPoseInWorld(context).translation()[2])
-    assert max(errors) < 2e-3, max(errors)
+    # Held where it was taken (the hand does not yank it to the nominal X_GO).
+    assert max(abs(e - grasped_at) for e in errors) < 2e-4, max(errors)
     assert z[-1] - scene.X_WP.translation()[2] == pytest.approx(0.1, abs=0.01)
     tau_held = scene.torque()
 
