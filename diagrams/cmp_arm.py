@@ -23,7 +23,7 @@ from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
-from mpdrake.models import (add_gripper, add_lwr4, add_payload, add_soft_obstacle, add_table,
+from mpdrake.models import (GRASP_FRAME_OFFSET, add_gripper, add_lwr4, add_payload, add_soft_obstacle, add_table,
                             payload_in_grasp_frame, set_payload_mass, table_pose_under)
 from mpdrake.systems.discrete_time_dmp import DiscreteTimeDmp
 from mpdrake.systems.dmp import DmpPrimitive
@@ -34,7 +34,6 @@ from .grasp import WeldGrasp, payload_pose_for_grasp
 from .impedance import CompliantImpedanceController, select_model
 
 APPROACHES = ("robot", "task", "cmp")
-GRASP_OFFSET = 0.12  # m: grasp_frame on the flange's +z (models/cmp_scene/gripper.sdf)
 
 
 @dataclass(frozen=True)
@@ -57,7 +56,7 @@ def arm_model(point_mass: float = 0.0) -> MultibodyPlant:
                                                       RotationalInertia(0.0, 0.0, 0.0))
         body = plant.AddRigidBody("task_point_mass", arm, point)
         plant.WeldFrames(plant.GetFrameByName("lwr4_tcp", arm), body.body_frame(),
-                         RigidTransform([0.0, 0.0, GRASP_OFFSET]))
+                         RigidTransform([0.0, 0.0, GRASP_FRAME_OFFSET]))
     plant.Finalize()
     return plant
 

@@ -46,6 +46,7 @@ __all__ = [
     "PAYLOAD_URL",
     "SOFT_OBSTACLE_URL",
     "GRIPPER_MASS",
+    "GRASP_FRAME_OFFSET",
     "PAYLOAD_SIZE",
     "PAYLOAD_DEFAULT_MASS",
     "SOFT_OBSTACLE_STIFFNESS",
@@ -225,7 +226,11 @@ PAYLOAD_SIZE = (0.06, 0.06, 0.10)
 #: Mass of the payload in ``payload.sdf`` [kg]; change it per run with set_payload_mass.
 PAYLOAD_DEFAULT_MASS = 0.5
 #: ``drake:point_contact_stiffness`` of the soft obstacle [N/m].
-SOFT_OBSTACLE_STIFFNESS = 2.0e4
+SOFT_OBSTACLE_STIFFNESS = 2.0e3
+
+# Where gripper.sdf puts its grasp frame (the tool centre point): 0.12 m out along the
+# flange's +z. Controller models that add the payload as a point mass put it there.
+GRASP_FRAME_OFFSET = 0.12
 
 # Distance from the palm face (0.08 m from the flange) to the grasp frame (0.12 m): the
 # held payload's top face sits 5 mm below the palm, so the fingers never touch it.
@@ -333,9 +338,10 @@ def add_soft_obstacle(plant, X_WO: RigidTransform, parser: Parser | None = None
                       ) -> ModelInstanceIndex:
     """Add the soft obstacle: a 0.2 m cube with compliant point contact, welded at X_WO.
 
-    ``X_WO`` is the pose of the cube's centre.  Its contact stiffness is 2e4 N/m
-    (:data:`SOFT_OBSTACLE_STIFFNESS`) with Hunt-Crossley dissipation 5 s/m: pressing the
-    gripper d metres into it costs about k·d (200 N at 1 cm), a moderate, smooth force.
+    ``X_WO`` is the pose of the cube's centre.  Its contact stiffness is 2e3 N/m
+    (:data:`SOFT_OBSTACLE_STIFFNESS`, a foam block) with Hunt-Crossley dissipation 2 s/m:
+    pressing the gripper d metres into it costs about k·d per contact point (20 N at 1 cm),
+    a moderate, smooth force.
 
     Raises:
         TypeError: ``X_WO`` is not a ``RigidTransform``.

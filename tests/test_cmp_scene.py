@@ -487,7 +487,7 @@ def test_pressing_the_gripper_2cm_into_the_soft_obstacle(q_up):
     assert np.ptp(forces[-4:, 2]) < 0.02 * f_final[2]
     # Within an order of magnitude of k·depth (0.02 m nominal) ...
     assert 0.1 < f_final[2] / (SOFT_OBSTACLE_STIFFNESS * depth) < 10
-    # ... and, per contact point, the series stiffness of the cube (2e4) and the gripper
+    # ... and, per contact point, the series stiffness of the cube (2e3) and the gripper
     # (Drake's default 1e6 N/m) times the actual penetration, at rest.
     k_series = SOFT_OBSTACLE_STIFFNESS * 1e6 / (SOFT_OBSTACLE_STIFFNESS + 1e6)
     assert f_final[2] == pytest.approx(k_series * sum(depths), rel=0.05)

@@ -1,0 +1,185 @@
+"""Seed 001 Figs. 4-5: an unexpected collision with a soft obstacle.
+
+A downward movement of the tool is demonstrated, and its CMP learned with the high-gain
+controller (24), without the obstacle. It is then executed into a soft obstacle whose top
+lies 13 cm above the movement's end (a foam block of 2e3 N/m), three times: standard control (2) at k_s = 1000
+Nm/rad, standard control at k_s = 50, and the CMP (3) at k_s = 50. Paper: the stiff robot
+tracks well and presses hard; the compliant standard one presses little but tracks poorly
+even before the contact; the CMP tracks well before the contact and presses about a
+quarter as hard as the stiff one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from mpdrake.diagrams.cmp_arm import World, build_cmp_arm
+from mpdrake.learning.dmp_fit import fit_dmp
+from mpdrake.learning.torque_fit import fit_cmp
+
+from .cmp_execution import LEARNING_STIFFNESS, ToolKinematics
+from .ik_demo import read_joint_csv, tool_down_trajectory, write_joint_csv
+
+START, END = np.array([0.55, 0.0, 0.50]), np.array([0.55, 0.0, 0.15])  # m, grasp frame
+T_MOVE, T_ARRIVE, T_END = 0.3, 2.3, 3.0  # s
+OBSTACLE_TOP = 0.28  # m: the movement ends 13 cm inside the obstacle
+OBSTACLE_SIZE = 0.2  # m, the soft obstacle cube (models/cmp_scene/soft_obstacle.sdf)
+DEMO_FILE = "data/lwr4_downward_demo.csv"
+CONTACT_THRESHOLD = 1.0  # N: contact begins when the force first exceeds it
+RUNS = (("standard", 1000.0), ("standard", 50.0), ("cmp", 50.0))
+
+
+def tcp_path(t: np.ndarray) -> np.ndarray:
+    s = np.clip((np.asarray(t) - T_MOVE) / (T_ARRIVE - T_MOVE), 0.0, 1.0)
+    return START + np.outer(10 * s**3 - 15 * s**4 + 6 * s**5, END - START)
+
+
+def downward_demo() -> tuple[np.ndarray, np.ndarray]:
+    """The shipped demonstration (regenerate: ``python -m mpdrake.experiments.cmp_collision``)."""
+    return read_joint_csv(DEMO_FILE)
+
+
+@dataclass
+class CollisionRun:
+    name: str
+    stiffness: float
+    t: np.ndarray
+    tcp_error: np.ndarray  # (T, 3)
+    force: np.ndarray  # (T, 3) contact force on the gripper, world frame
+    z: np.ndarray
+    z_desired: np.ndarray
+
+    @property
+    def peak_force(self) -> float:
+        return float(np.linalg.norm(self.force, axis=1).max())
+
+    @property
+    def contact_time(self) -> float:
+        touching = np.linalg.norm(self.force, axis=1) > CONTACT_THRESHOLD
+        return float(self.t[np.argmax(touching)]) if touching.any() else float("inf")
+
+    def error_before(self, t_contact: float) -> float:
+        """Max TCP error before ``t_contact``."""
+        return float(np.linalg.norm(self.tcp_error[self.t < t_contact], axis=1).max())
+
+
+@dataclass
+class CollisionResult:
+    runs: list[CollisionRun] = field(default_factory=list)
+    files: dict = field(default_factory=dict)
+
+    def run(self, name: str, stiffness: float) -> CollisionRun:
+        return next(r for r in self.runs if r.name == name and r.stiffness == stiffness)
+
+    def checks(self) -> dict[str, bool]:
+        stiff, soft, cmp = (self.run(*key) for key in RUNS)
+        contact = min(r.contact_time for r in self.runs)  # before anyone touches
+        return {
+            "CMP peak force <= 30% of the stiff controller's":
+                cmp.peak_force <= 0.3 * stiff.peak_force,
+            "CMP error before contact within 2x the stiff controller's":
+                cmp.error_before(contact) <= 2 * stiff.error_before(contact),
+            "standard k_s = 50 tracks worse before contact than the CMP (> 2x)":
+                soft.error_before(contact) > 2 * cmp.error_before(contact),
+        }
+
+    def summary(self) -> str:
+        contact = min(r.contact_time for r in self.runs)
+        lines = ["Seed 001 collision (Figs. 4-5): peak contact force, max TCP error before "
+                 f"the first contact (t = {contact:.2f} s)"]
+        for r in self.runs:
+            lines.append(f"  {r.name:8s} k_s = {r.stiffness:6g}: peak force {r.peak_force:7.1f} N,"
+                         f" error before contact {1e3 * r.error_before(contact):6.1f} mm")
+        stiff, cmp = self.run(*RUNS[0]), self.run(*RUNS[2])
+        lines.append(f"  CMP / stiff peak force: {100 * cmp.peak_force / stiff.peak_force:.0f} % "
+                     "(paper: about 25 %)")
+        lines += [f"{'holds' if ok else 'FAILS'}: {name}" for name, ok in self.checks().items()]
+        lines += [f"wrote {p}" for p in self.files.values()]
+        return "\n".join(lines)
+
+
+def _execute(dmp, approach, stiffness, world, kinematics, tp=None) -> tuple[CollisionRun, dict]:
+    arm = build_cmp_arm(dmp, stiffness=stiffness, approach=approach, world=world, tp=tp,
+                        log_contact=world.obstacle is not None)
+    sim = arm.simulator()
+    sim.AdvanceTo(T_END)
+    context = sim.get_context()
+    logs = {name: log.FindLog(context) for name, log in arm.logs.items()}
+    t = logs["state"].sample_times()
+    p = kinematics.positions(logs["state"].data()[:7].T)
+    p_d = kinematics.positions(logs["reference"].data()[:7].T)
+    force = logs["contact"].data().T if "contact" in logs else np.zeros_like(p)
+    name = "cmp" if approach == "cmp" else "standard"
+    return CollisionRun(name, float(stiffness), t, p - p_d, force, p[:, 2], p_d[:, 2]), logs
+
+
+def run(out_dir: str | Path = "out/cmp-collision", *, quick: bool = False) -> CollisionResult:
+    """The three executions (``quick`` changes nothing: the experiment is small)."""
+    del quick
+    t, q = downward_demo()
+    dmp = fit_dmp(t, q, "denisa2016_discrete")
+    kinematics = ToolKinematics()
+    free = World(payload_mass=None)
+    # Learning without the obstacle, high gains (24), τ_x = τ_m − f_dynamic (25).
+    _, logs = _execute(dmp, "robot", LEARNING_STIFFNESS, free, kinematics)
+    cmp = fit_cmp(dmp, logs["phase"].data()[0], logs["actuation"].data().T,
+                  logs["model"].data().T, {"task": "downward"})
+    obstacle = RigidTransform([END[0], END[1], OBSTACLE_TOP - OBSTACLE_SIZE / 2])
+    blocked = World(payload_mass=None, obstacle=obstacle)
+    result = CollisionResult()
+    for name, stiffness in RUNS:
+        approach = "cmp" if name == "cmp" else "robot"
+        run_, _ = _execute(dmp, approach, stiffness, blocked, kinematics,
+                           tp=cmp.tp if name == "cmp" else None)
+        result.runs.append(run_)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result.files["traces"] = _write_traces(out / "collision.csv", result)
+    result.files["plot"] = _plot(out / "fig5.png", result)
+    return result
+
+
+def _write_traces(path: Path, result: CollisionResult) -> Path:
+    with path.open("w") as f:
+        f.write("run,stiffness,t,err_x,err_y,err_z,force_x,force_y,force_z,z,z_desired\n")
+        for r in result.runs:
+            for k in range(len(r.t)):
+                values = (r.t[k], *r.tcp_error[k], *r.force[k], r.z[k], r.z_desired[k])
+                f.write(f"{r.name},{r.stiffness:g}," + ",".join(f"{v:.6g}" for v in values) + "\n")
+    return path
+
+
+def _plot(path: Path, result: CollisionResult) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for r, color in zip(result.runs, ("C0", "C3", "C2")):
+        label = f"{r.name} k_s = {r.stiffness:g}"
+        axes[0].plot(r.t, 1e3 * np.linalg.norm(r.tcp_error, axis=1), color, label=label)
+        axes[1].plot(r.t, r.force[:, 2], color, label=label)
+        axes[2].plot(r.t, r.z, color, label=label)
+    axes[2].plot(result.runs[0].t, result.runs[0].z_desired, "k--", lw=1, label="desired")
+    axes[2].axhline(OBSTACLE_TOP, color="0.5", lw=0.8, label="obstacle top")
+    axes[0].set_ylabel("|p_a − p_d| [mm]")
+    axes[1].set_ylabel("contact force z [N]")
+    axes[2].set_ylabel("TCP z [m]")
+    axes[2].set_xlabel("t [s]")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    fig.suptitle("Seed 001 Fig. 5: collision with a soft obstacle")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+if __name__ == "__main__":
+    from pathlib import Path as _Path
+    write_joint_csv(_Path(__file__).parent / DEMO_FILE,
+                    *tool_down_trajectory(tcp_path, T_END, np.array([0.0, -0.7, 0.0, 1.5, 0.0, -0.9, 0.0])))
