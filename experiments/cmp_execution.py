@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import FrameIndex
 
 from mpdrake.diagrams.cmp_arm import World, build_cmp_arm
 from mpdrake.diagrams.grasp import payload_pose_for_grasp
@@ -30,14 +31,20 @@ LEARNING_STIFFNESS = 2000.0  # Nm/rad: the "high gains" of eq (24), the top of T
 
 
 class ToolKinematics:
-    """Forward kinematics of the grasp frame (arm + gripper) for joint-position arrays."""
+    """Forward kinematics of a frame of the arm + gripper (default the TCP, ``grasp_frame``)
+    for joint-position arrays."""
 
-    def __init__(self) -> None:
+    def __init__(self, frame: str = "grasp_frame") -> None:
         self.plant = MultibodyPlant(0.0)
         add_gripper(self.plant, add_lwr4(self.plant))
         self.plant.Finalize()
         self.context = self.plant.CreateDefaultContext()
-        self.frame = self.plant.GetFrameByName("grasp_frame")
+        if not self.plant.HasFrameNamed(frame):
+            known = sorted({self.plant.get_frame(FrameIndex(i)).name()
+                            for i in range(self.plant.num_frames())} - {""})
+            raise ValueError(f"unknown robot frame {frame!r}; the arm and gripper have: "
+                             f"{', '.join(known)}")
+        self.frame = self.plant.GetFrameByName(frame)
 
     def positions(self, q: np.ndarray) -> np.ndarray:
         """(T, 7) joint positions → (T, 3) grasp-frame positions in the world."""

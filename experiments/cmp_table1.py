@@ -8,7 +8,6 @@ the three approaches: 5 learning runs + 120 executions.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from mpdrake.learning.dmp_fit import fit_dmp
+from mpdrake.progress import Progress
 from mpdrake.systems.torque_primitive import save_cmp
 
 from .cmp_execution import PLACE_TOLERANCE, ToolKinematics, execute, learn_cmp
@@ -101,13 +101,12 @@ def run(out_dir: str | Path = "out/cmp-table1", *, quick: bool = False,
     out.mkdir(parents=True, exist_ok=True)
     result = Table1Result(masses, stiffnesses)
     cmps = {}
-    total = len(masses) * (1 + len(stiffnesses) * len(APPROACHES))
-    done = 0
+    bar = Progress(len(masses) * (1 + len(stiffnesses) * len(APPROACHES)), "Table I",
+                   enabled=progress)
     for m in masses:
         cmps[m], _ = learn_cmp(dmp, m, kinematics=kinematics)
         save_cmp(cmps[m], out / f"cmp_{m:g}kg.json")
-        done += 1
-        _progress(progress, done, total, f"learned CMP {m:g} kg")
+        bar.step(f"learned CMP {m:g} kg")
     for approach in APPROACHES:
         err = np.zeros((len(masses), len(stiffnesses)))
         ok = np.zeros_like(err, dtype=bool)
@@ -116,21 +115,11 @@ def run(out_dir: str | Path = "out/cmp-table1", *, quick: bool = False,
                 run_ = execute(dmp, approach, ks, m, cmp=cmps[m] if approach == "cmp" else None,
                                kinematics=kinematics)
                 err[i, j], ok[i, j] = 1e3 * run_.max_error, run_.success
-                done += 1
-                _progress(progress, done, total, f"{LABELS[approach]} {m:g} kg k_s={ks:g}")
+                bar.step(f"{LABELS[approach]} {m:g} kg k_s={ks:g}")
         result.error_mm[approach], result.success[approach] = err, ok
     result.wall = time.perf_counter() - start
     result.files.update(_write(out, result))
     return result
-
-
-def _progress(enabled: bool, done: int, total: int, label: str) -> None:
-    if not enabled:
-        return
-    bar = "#" * (30 * done // total)
-    end = "\n" if done == total else ""
-    sys.stderr.write(f"\rTable I [{bar:<30s}] {done:3d}/{total} {label:<32s}{end}")
-    sys.stderr.flush()
 
 
 def _write(out: Path, result: Table1Result) -> dict:
