@@ -26,6 +26,7 @@ test: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_dmp.py
+	$(BIN)/python benchmarks/bench_cmp.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

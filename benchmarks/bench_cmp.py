@@ -36,8 +36,11 @@ def bench_real_time_factor():
     baseline = build_trajectory_arm(roll.t, roll.position, roll.velocity)
     results = {"all-C++ baseline (bare arm, IDC)":
                real_time_factor(baseline.simulator(dmp.y0), T_END)}
-    free = build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp, world=World(payload_mass=None))
-    results["CMP diagram, arm + gripper + friction"] = real_time_factor(free.simulator(), T_END)
+    for name, cpp in (("CMP diagram, arm + gripper + friction", False),
+                      ("same with C++ TrajectorySource references", True)):
+        free = build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp, world=World(payload_mass=None),
+                             cpp_reference=cpp)
+        results[name] = real_time_factor(free.simulator(), T_END)
     scene = build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp, world=World(payload_mass=2.5))
     results["CMP diagram, full pick-and-place world"] = real_time_factor(scene.simulator(), T_END)
     base = results["all-C++ baseline (bare arm, IDC)"]

@@ -27,7 +27,7 @@ from mpdrake.models import (GRASP_FRAME_OFFSET, add_gripper, add_lwr4, add_paylo
                             payload_in_grasp_frame, set_payload_mass, table_pose_under)
 from mpdrake.systems.discrete_time_dmp import DiscreteTimeDmp
 from mpdrake.systems.dmp import DmpPrimitive
-from mpdrake.systems.torque_primitive import TorquePrimitive, TorquePrimitiveSource
+from mpdrake.systems.torque_primitive import TorquePrimitive
 
 from .friction import JointFriction, add_joint_friction
 from .grasp import WeldGrasp, payload_pose_for_grasp
@@ -69,7 +69,7 @@ class CmpArm:
     plant: MultibodyPlant
     arm: object
     controller: CompliantImpedanceController
-    dmp: DiscreteTimeDmp
+    dmp: DiscreteTimeDmp  # (or the C++ reference stand-in of a benchmark)
     grasp: WeldGrasp | None
     world: World
     approach: str
@@ -99,9 +99,11 @@ class CmpArm:
 def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
                   tp: TorquePrimitive | None = None, world: World = World(),
                   damping_ratio: float = 0.7, meshcat=None, log_contact: bool = False,
-                  use_model: bool = True) -> CmpArm:
+                  use_model: bool = True, cpp_reference: bool = False) -> CmpArm:
     """Build DMP → impedance controller (eq 2 or 3; eq 26 without a model) → truth plant,
-    logging every step."""
+    logging every step. ``cpp_reference`` (for benchmarks) plays the DMP's and the TP's
+    open-loop rollout from C++ ``TrajectorySource`` blocks instead of the DMP block, so the
+    same diagram without any Python system sets the speed to compare against."""
     if approach not in APPROACHES:
         raise ValueError(f"approach must be one of {APPROACHES}, got {approach!r}")
     if (approach == "cmp") != (tp is not None):
@@ -130,7 +132,11 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
     controller = builder.AddNamedSystem("controller", CompliantImpedanceController(
         models[0], stiffness, damping_ratio=damping_ratio, feedforward=approach == "cmp",
         task_plant=models[1] if approach == "task" else None, use_model=use_model))
-    block = builder.AddNamedSystem("dmp", DiscreteTimeDmp(dmp, world.time_step))
+    block = (_CppReference(builder, dmp, tp, world.time_step) if cpp_reference else
+             # One block for the whole CMP: DMP and TP share its phase and lookahead table
+             # (TorquePrimitiveSource on the phase output does the same, a Python call a step).
+             builder.AddNamedSystem("cmp" if tp is not None else "dmp",
+                                    DiscreteTimeDmp(dmp, world.time_step, tp=tp)))
     arm_state = plant.get_state_output_port(arm)
     builder.Connect(arm_state, controller.GetInputPort("estimated_state"))
     builder.Connect(block.desired_state_output, controller.GetInputPort("desired_state"))
@@ -138,9 +144,7 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
         builder.Connect(block.acceleration_output, controller.GetInputPort("desired_acceleration"))
     builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port(arm))
     if approach == "cmp":
-        source = builder.AddNamedSystem("torque_primitive", TorquePrimitiveSource(tp))
-        builder.Connect(block.phase_output, source.phase_input)
-        builder.Connect(source.torque_output, controller.GetInputPort("feedforward_torque"))
+        builder.Connect(block.torque_output, controller.GetInputPort("feedforward_torque"))
     if approach == "task":
         builder.ExportInput(controller.GetInputPort("model_select"), "model_select")
     logs = {
@@ -163,6 +167,26 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
         logs["contact"] = _log_contact_force(builder, plant, world.time_step)
     return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach,
                   logs, models)
+
+
+class _CppReference:
+    """The DMP block's outputs (open loop, nominal tempo and goal) from C++ TrajectorySources."""
+
+    def __init__(self, builder, dmp: DmpPrimitive, tp: TorquePrimitive | None, time_step: float):
+        from pydrake.systems.primitives import TrajectorySource
+        from pydrake.trajectories import PiecewisePolynomial
+        self.primitive = dmp
+        roll = dmp.rollout(dmp.duration * 2.0, time_step)
+        spline = PiecewisePolynomial.CubicHermite(roll.t, roll.position.T, roll.velocity.T)
+        def source(name, trajectory, order=0):
+            return builder.AddNamedSystem(name, TrajectorySource(trajectory, order)).get_output_port()
+        self.desired_state_output = source("reference", spline, 1)
+        self.acceleration_output = source("reference_acceleration", spline.derivative(2))
+        self.phase_output = source("reference_phase",
+                                   PiecewisePolynomial.FirstOrderHold(roll.t, roll.phase.T))
+        if tp is not None:
+            self.torque_output = source("reference_torque", PiecewisePolynomial.FirstOrderHold(
+                roll.t, tp.torque(roll.phase).T))
 
 
 def _add_payload_and_table(plant: MultibodyPlant, q_pick: np.ndarray) -> WeldGrasp:

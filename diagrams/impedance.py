@@ -74,6 +74,7 @@ class CompliantImpedanceController(Diagram):
                  damping_ratio: float = 0.7, feedforward: bool = True,
                  task_plant: MultibodyPlant | None = None, use_model: bool = True) -> None:
         Diagram.__init__(self)
+        self._plants = (model_plant, task_plant)  # the inverse dynamics uses them: keep alive
         n = model_plant.num_positions()
         self.stiffness = _per_joint(stiffness, n, "stiffness")
         self.damping = (damping_for(model_plant, self.stiffness, damping_ratio)

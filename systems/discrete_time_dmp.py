@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .dmp import Discretization, DmpPrimitive, TransformationFilter
+from .dmp import DmpPrimitive, TransformationFilter
+from .torque_primitive import TorquePrimitive
 
 
 class DiscreteTimeDmp(LeafSystem):
@@ -26,21 +27,29 @@ class DiscreteTimeDmp(LeafSystem):
     Use the separate blocks to share a phase with other blocks in continuous time, or to
     drive the phase from elsewhere.
 
+    With a torque primitive ``tp`` the block is a whole compliant movement primitive (seed 001
+    eq (4)): it also outputs the TP's feedforward torque τ_f(phase) (eqs (29)-(30)), from the
+    same table.
+
     Inputs: ``tau`` (discrete) or ``omega`` (periodic, DP) — optional, default nominal;
     ``goal`` (N) — optional, overrides the goal parameter; ``coupling`` (N) — optional.
-    Outputs: ``desired_state`` [y, ẏ] and ``acceleration`` ÿ (state outputs, no Python),
-    ``position``, ``velocity``, ``phase``, ``tempo``.
-    State: group 0 = [y, ẏ], group 1 = ÿ, group 2 = [phase, z].
+    Outputs: ``desired_state`` [y, ẏ], ``acceleration`` ÿ, ``phase`` and, with ``tp``,
+    ``feedforward_torque`` τ_f (state outputs: no Python call to read them); ``position``,
+    ``velocity``, ``tempo``.
+    State: group 0 = [y, ẏ], 1 = ÿ, 2 = phase, 3 = z, 4 = τ_f (with ``tp``).
     """
 
     def __init__(self, primitive: DmpPrimitive, time_step: float = 1e-3,
-                 lookahead: int = 256) -> None:
+                 lookahead: int = 256, tp: TorquePrimitive | None = None) -> None:
         super().__init__()
         if not (np.isfinite(time_step) and time_step > 0):
             raise ValueError(f"DiscreteTimeDmp needs time_step > 0 s, got {time_step}")
         if lookahead < 1:
             raise ValueError(f"lookahead must be >= 1 step, got {lookahead}")
+        if tp is not None and tp.n_joints != primitive.n_dof:
+            raise ValueError(f"the TP has {tp.n_joints} joints, the DMP {primitive.n_dof}")
         self.primitive, self.time_step, self._lookahead = primitive, float(time_step), lookahead
+        self.tp = tp
         form, n = primitive.formulation, primitive.n_dof
         self._n, self._p = n, form.phase_dim
         self._discrete = form.kind == "discrete"
@@ -53,23 +62,20 @@ class DiscreteTimeDmp(LeafSystem):
 
         rows = self._table(primitive.tempo, primitive.goal, primitive.y0, primitive.phase0,
                            primitive.y0, primitive.ydot0 / primitive.tempo, steps=1)
-        desired = self.DeclareDiscreteState(rows[0][0])
-        acceleration = self.DeclareDiscreteState(rows[1][0])
-        internal = self.DeclareDiscreteState(rows[2][0])
+        groups = [self.DeclareDiscreteState(r[0]) for r in rows]  # one group per table column
         self.DeclarePeriodicDiscreteUpdateEvent(self.time_step, 0.0, self._update)
-        self.desired_state_output = self.DeclareStateOutputPort("desired_state", desired)
-        self.acceleration_output = self.DeclareStateOutputPort("acceleration", acceleration)
-        xd0, xd2 = {self.discrete_state_ticket(desired)}, {self.discrete_state_ticket(internal)}
+        self.desired_state_output = self.DeclareStateOutputPort("desired_state", groups[0])
+        self.acceleration_output = self.DeclareStateOutputPort("acceleration", groups[1])
+        self.phase_output = self.DeclareStateOutputPort("phase", groups[2])
+        if tp is not None:
+            self.torque_output = self.DeclareStateOutputPort("feedforward_torque", groups[4])
+        xd0 = {self.discrete_state_ticket(groups[0])}
         self.position_output = self.DeclareVectorOutputPort(
             "position", n, lambda c, o: o.SetFromVector(c.get_discrete_state(0).get_value()[:n]),
             prerequisites_of_calc=xd0)
         self.velocity_output = self.DeclareVectorOutputPort(
             "velocity", n, lambda c, o: o.SetFromVector(c.get_discrete_state(0).get_value()[n:]),
             prerequisites_of_calc=xd0)
-        self.phase_output = self.DeclareVectorOutputPort(
-            "phase", self._p,
-            lambda c, o: o.SetFromVector(c.get_discrete_state(2).get_value()[: self._p]),
-            prerequisites_of_calc=xd2)
         self.tempo_output = self.DeclareVectorOutputPort(
             "tempo", 1, lambda c, o: o.SetAtIndex(0, self._tempo(c)),
             prerequisites_of_calc={self.command_input.ticket()})
@@ -97,7 +103,7 @@ class DiscreteTimeDmp(LeafSystem):
         return goal - start if self.primitive.formulation.scale == "goal" else 1.0
 
     def _table(self, nu, goal, start, phase, y, z, steps):
-        """Rows of the three state groups for the current and the next ``steps`` steps."""
+        """Rows of every state group for the current and the next ``steps`` steps."""
         p = self.primitive
         phases = p.phase_steps(phase, nu, self.time_step, steps)
         f = p.shape(phases) * self._offset(goal, start)
@@ -106,7 +112,10 @@ class DiscreteTimeDmp(LeafSystem):
             if steps == 1 else self._filter(nu)[0]
         e, zs = flt.response(np.vstack([y - goal, z]), f)
         acc = nu * nu * (form.alpha_z * (-form.beta_z * e - zs) + f)
-        return (np.hstack([goal + e, nu * zs]), acc, np.hstack([phases, zs]))
+        rows = [np.hstack([goal + e, nu * zs]), acc, phases, zs]
+        if self.tp is not None:
+            rows.append(self.tp.torque(phases))
+        return rows
 
     # --- the step ----------------------------------------------------------------------------
     def _update(self, context, discrete_state) -> None:
@@ -114,29 +123,27 @@ class DiscreteTimeDmp(LeafSystem):
         goal = self.goal_input.Eval(context) if self.goal_input.HasValue(context) else \
             context.get_numeric_parameter(self._goal_index).get_value()
         start = context.get_numeric_parameter(self._start_index).get_value()
-        internal = context.get_discrete_state(2).get_value()
+        z = context.get_discrete_state(3).get_value()
         if self.coupling_input.HasValue(context):
-            self._coupled_step(context, discrete_state, nu, goal, start, internal)
+            self._coupled_step(context, discrete_state, nu, goal, start, z)
             return
         key_goal, key_start = goal.tobytes(), start.tobytes()
         cache = self._cache
         if (cache is None or cache[0] != nu or cache[1] != key_goal or cache[2] != key_start
-                or cache[4] >= self._lookahead or cache[3][2][cache[4]].tobytes() != internal.tobytes()):
+                or cache[4] >= self._lookahead or cache[3][3][cache[4]].tobytes() != z.tobytes()):
             y = context.get_discrete_state(0).get_value()[: self._n]
-            rows = self._table(nu, goal, start, internal[: self._p], y, internal[self._p:],
-                               self._lookahead)
-            cache = (nu, key_goal, key_start, rows, 0)
+            phase = context.get_discrete_state(2).get_value()
+            cache = (nu, key_goal, key_start,
+                     self._table(nu, goal, start, phase, y, z, self._lookahead), 0)
         k = cache[4] + 1
         self._cache = (cache[0], cache[1], cache[2], cache[3], k)
-        rows = cache[3]
-        discrete_state.set_value(0, rows[0][k])
-        discrete_state.set_value(1, rows[1][k])
-        discrete_state.set_value(2, rows[2][k])
+        for group, column in enumerate(cache[3]):
+            discrete_state.set_value(group, column[k])
 
-    def _coupled_step(self, context, discrete_state, nu, goal, start, internal) -> None:
+    def _coupled_step(self, context, discrete_state, nu, goal, start, z) -> None:
         """One exact step with the coupling term u held over it (ẏ = ν z + u)."""
         p, n = self.primitive, self._n
-        phase, z = internal[: self._p], internal[self._p:]
+        phase = context.get_discrete_state(2).get_value()
         phase_next = p.step_phase(phase, nu, self.time_step)
         f = p.shape(np.vstack([phase, phase_next])) * self._offset(goal, start)
         u = self.coupling_input.Eval(context)
@@ -144,7 +151,10 @@ class DiscreteTimeDmp(LeafSystem):
         rows = self._filter(nu)[1] @ np.array((y - goal, z, f[0], f[1], u))
         discrete_state.set_value(0, np.concatenate([goal + rows[0], rows[1]]))
         discrete_state.set_value(1, rows[2])
-        discrete_state.set_value(2, np.concatenate([phase_next, rows[3]]))
+        discrete_state.set_value(2, phase_next)
+        discrete_state.set_value(3, rows[3])
+        if self.tp is not None:
+            discrete_state.set_value(4, self.tp.torque(phase_next)[0])
 
     # --- context helpers ---------------------------------------------------------------------
     def set_goal(self, context, goal) -> None:
@@ -161,5 +171,5 @@ class DiscreteTimeDmp(LeafSystem):
         context.get_mutable_numeric_parameter(self._start_index).SetFromVector(y0)
         goal = context.get_numeric_parameter(self._goal_index).get_value()
         rows = self._table(p.tempo, goal, y0, phase, y0, ydot0 / p.tempo, steps=1)
-        for group in range(3):
-            context.SetDiscreteState(group, rows[group][0])
+        for group, column in enumerate(rows):
+            context.SetDiscreteState(group, column[0])

@@ -151,7 +151,34 @@ def test_bad_input(dmp):
         build_cmp_arm(dmp, stiffness=50.0, approach="task", world=World(payload_mass=None))
 
 
-def test_cmp_arm_ports_and_speed_path(dmp):
-    arm = build_cmp_arm(dmp, stiffness=50.0, approach="robot", world=World(payload_mass=1.0))
-    assert arm.dmp.primitive is dmp and arm.grasp is not None
-    assert T_MOVE < T_RELEASE
+def test_cmp_block_and_cpp_reference_agree(dmp):
+    """The fused CMP block (DMP + TP in one DiscreteTimeDmp) and the benchmark's C++
+    TrajectorySource references drive the same arm the same way."""
+    from mpdrake.learning.torque_fit import fit_torque_primitive
+    phase = dmp.phase_at(np.arange(0, 4.5, 1e-3))[:, 0]
+    tp = fit_torque_primitive(dmp, phase, np.column_stack([np.sin(3 * phase + k) for k in range(7)]))
+    q = {}
+    for cpp in (False, True):
+        arm = build_cmp_arm(dmp, stiffness=50.0, tp=tp, world=World(payload_mass=None),
+                            cpp_reference=cpp)
+        sim = arm.simulator()
+        sim.AdvanceTo(1.0)
+        q[cpp] = arm.logs["state"].FindLog(sim.get_context()).data()[:7].T
+    m = min(len(q[False]), len(q[True]))
+    assert np.abs(q[False][:m] - q[True][:m]).max() < 1e-4
+
+
+def test_model_free_cmp_variant(dmp):
+    """Eqs (26)-(27): learned and executed without the robot's model, the TP carries the
+    robot's own dynamics too; the PD alone at the same stiffness sags far off."""
+    kinematics = ToolKinematics()
+    cmp, learning = learn_cmp(dmp, 2.5, use_model=False, kinematics=kinematics)
+    assert cmp.query == {"mass_kg": 2.5, "model": False} and learning.model is None
+    from mpdrake.experiments.cmp_execution import execute
+    with_tp = execute(dmp, "cmp", 50.0, 2.5, cmp=cmp, kinematics=kinematics, use_model=False)
+    pd_only = execute(dmp, "robot", 50.0, 2.5, kinematics=kinematics, use_model=False)
+    assert with_tp.success and not pd_only.success
+    # As accurate as its learning run (whose high-gain PD sagged without a model) ...
+    assert with_tp.max_error < 1.5 * learning.max_error
+    # ... and an order of magnitude better than the PD alone.
+    assert with_tp.max_error * 10 < pd_only.max_error
