@@ -21,14 +21,19 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
+from pydrake.trajectories import PiecewisePolynomial
 
-from mpdrake.models import (GRASP_FRAME_OFFSET, add_gripper, add_lwr4, add_payload, add_soft_obstacle, add_table,
+from mpdrake.models import (GRASP_FRAME_OFFSET, add_gripper, add_lwr4, add_payload,
+                            add_soft_obstacle, add_table,
                             payload_in_grasp_frame, set_payload_mass, table_pose_under)
 from mpdrake.systems.discrete_time_dmp import DiscreteTimeDmp
 from mpdrake.systems.dmp import DmpPrimitive
 from mpdrake.systems.torque_primitive import TorquePrimitive
 
+from .contact_force import GripperContactForce
 from .friction import JointFriction, add_joint_friction
 from .grasp import WeldGrasp, payload_pose_for_grasp
 from .impedance import CompliantImpedanceController, select_model
@@ -74,11 +79,9 @@ class CmpArm:
     world: World
     approach: str
     logs: dict[str, VectorLogSink]
-    models: list[MultibodyPlant]  # keeps the controller's plants alive with the diagram
 
     def simulator(self):
         """A simulator at the DMP's start, payload resting (not held), model "robot"."""
-        from pydrake.systems.analysis import Simulator
         sim = Simulator(self.diagram)
         context = sim.get_mutable_context()
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
@@ -121,17 +124,14 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
         add_soft_obstacle(plant, world.obstacle)
     plant.Finalize()
     if meshcat is not None:
-        from pydrake.geometry import MeshcatVisualizer
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     if world.friction is not None:
         add_joint_friction(builder, plant, world.friction, arm)
 
-    models = [arm_model()]
-    if approach == "task":
-        models.append(arm_model(world.payload_mass))
+    task_model = arm_model(world.payload_mass) if approach == "task" else None
     controller = builder.AddNamedSystem("controller", CompliantImpedanceController(
-        models[0], stiffness, damping_ratio=damping_ratio, feedforward=approach == "cmp",
-        task_plant=models[1] if approach == "task" else None, use_model=use_model))
+        arm_model(), stiffness, damping_ratio=damping_ratio, feedforward=approach == "cmp",
+        task_plant=task_model, use_model=use_model))
     block = (_CppReference(builder, dmp, tp, world.time_step) if cpp_reference else
              # One block for the whole CMP: DMP and TP share its phase and lookahead table
              # (TorquePrimitiveSource on the phase output does the same, a Python call a step).
@@ -165,16 +165,13 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
             world.time_step)
     if log_contact:  # a Python call per step: only when the experiment needs the force
         logs["contact"] = _log_contact_force(builder, plant, world.time_step)
-    return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach,
-                  logs, models)
+    return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach, logs)
 
 
 class _CppReference:
     """The DMP block's outputs (open loop, nominal tempo and goal) from C++ TrajectorySources."""
 
     def __init__(self, builder, dmp: DmpPrimitive, tp: TorquePrimitive | None, time_step: float):
-        from pydrake.systems.primitives import TrajectorySource
-        from pydrake.trajectories import PiecewisePolynomial
         self.primitive = dmp
         roll = dmp.rollout(dmp.duration * 2.0, time_step)
         spline = PiecewisePolynomial.CubicHermite(roll.t, roll.position.T, roll.velocity.T)
@@ -207,7 +204,6 @@ def _add_payload_and_table(plant: MultibodyPlant, q_pick: np.ndarray) -> WeldGra
 
 def _log_contact_force(builder, plant, period):
     """Log the total contact force on the gripper (N, world frame) every step."""
-    from .contact_force import GripperContactForce
     meter = builder.AddNamedSystem("gripper_contact_force", GripperContactForce(plant))
     builder.Connect(plant.get_contact_results_output_port(), meter.contact_results_input)
     return LogVectorOutput(meter.force_output, builder, period)

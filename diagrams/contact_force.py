@@ -20,7 +20,6 @@ class GripperContactForce(LeafSystem):
     def __init__(self, plant: MultibodyPlant, body_names=("gripper_body", "lwr4_link7")) -> None:
         super().__init__()
         self._bodies = {plant.GetBodyByName(name).index() for name in body_names}
-        self._plant = plant
         self.contact_results_input = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
         self.force_output = self.DeclareVectorOutputPort("force", 3, self._calc)

@@ -10,6 +10,7 @@ from where the demonstrated movement puts it.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,7 +88,6 @@ def execute(dmp: DmpPrimitive, approach: str, stiffness: float, mass: float, *,
             cmp: CompliantMovementPrimitive | None = None, kinematics: ToolKinematics | None = None,
             world: World | None = None, use_model: bool = True) -> Execution:
     """Run the pick-and-place once and score it."""
-    import time
     kinematics = kinematics or ToolKinematics()
     world = world or World(payload_mass=mass)
     arm = build_cmp_arm(dmp, stiffness=stiffness, approach=approach, world=world,
