@@ -12,7 +12,7 @@ from mpdrake.diagrams.cmp_arm import World, arm_model, build_cmp_arm
 from mpdrake.diagrams.impedance import CompliantImpedanceController
 from mpdrake.experiments import cmp_collision, cmp_table1
 from mpdrake.experiments.cmp_execution import ToolKinematics, learn_cmp
-from mpdrake.experiments.pick_place import T_MOVE, T_RELEASE, pick_place_demo
+from mpdrake.experiments.pick_place import pick_place_demo
 from mpdrake.learning.dmp_fit import fit_dmp
 from mpdrake.models import add_gripper, add_lwr4, payload_in_grasp_frame
 

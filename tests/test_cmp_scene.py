@@ -20,7 +20,7 @@ from pydrake.multibody.plant import (
     DiscreteContactSolver,
     MultibodyPlant,
 )
-from pydrake.multibody.tree import JacobianWrtVariable, SpatialInertia
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder

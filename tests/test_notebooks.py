@@ -1,6 +1,5 @@
 """Every notebook executes top to bottom (reduced sizes via MPDRAKE_NOTEBOOK_TEST)."""
 
-import os
 from pathlib import Path
 
 import nbformat
