@@ -21,11 +21,16 @@ from mpdrake.experiments.pick_place import T_END, pick_place_demo
 from mpdrake.learning.dmp_fit import fit_dmp
 
 
-def real_time_factor(sim, duration):
-    sim.Initialize()
-    start = time.perf_counter()
-    sim.AdvanceTo(duration)
-    return duration / (time.perf_counter() - start)
+def real_time_factor(build, duration, repeats=3):
+    """Best of ``repeats`` runs (the machine's noise is +-20 %)."""
+    best = 0.0
+    for _ in range(repeats):
+        sim = build().simulator()
+        sim.Initialize()
+        start = time.perf_counter()
+        sim.AdvanceTo(duration)
+        best = max(best, duration / (time.perf_counter() - start))
+    return best
 
 
 def bench_real_time_factor():
@@ -33,16 +38,23 @@ def bench_real_time_factor():
     dmp = fit_dmp(t, q, "denisa2016_discrete")
     cmp, _ = learn_cmp(dmp, 2.5)
     roll = dmp.rollout(T_END, 1e-3)
-    baseline = build_trajectory_arm(roll.t, roll.position, roll.velocity)
-    results = {"all-C++ baseline (bare arm, IDC)":
-               real_time_factor(baseline.simulator(dmp.y0), T_END)}
-    for name, cpp in (("CMP diagram, arm + gripper + friction", False),
-                      ("same with C++ TrajectorySource references", True)):
-        free = build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp, world=World(payload_mass=None),
-                             cpp_reference=cpp)
-        results[name] = real_time_factor(free.simulator(), T_END)
-    scene = build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp, world=World(payload_mass=2.5))
-    results["CMP diagram, full pick-and-place world"] = real_time_factor(scene.simulator(), T_END)
+
+    class Baseline:  # the foundation's all-C++ diagram, started at the DMP's start
+        def simulator(self):
+            return build_trajectory_arm(roll.t, roll.position, roll.velocity).simulator(dmp.y0)
+
+    def cmp_arm(**kw):
+        return lambda: build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp, **kw)
+
+    results = {
+        "all-C++ baseline (bare arm, IDC)": real_time_factor(Baseline, T_END),
+        "CMP diagram, arm + gripper + friction": real_time_factor(
+            cmp_arm(world=World(payload_mass=None)), T_END),
+        "same with C++ TrajectorySource references": real_time_factor(
+            cmp_arm(world=World(payload_mass=None), cpp_reference=True), T_END),
+        "CMP diagram, full pick-and-place world": real_time_factor(
+            cmp_arm(world=World(payload_mass=2.5)), T_END),
+    }
     base = results["all-C++ baseline (bare arm, IDC)"]
     for name, rtf in results.items():
         print(f"{name:42s} real-time factor {rtf:6.1f}  ({rtf / base:.2f}x the all-C++ rate)")

@@ -65,26 +65,29 @@ def bench_fit_and_rollout():
           f"{mp_roll_med:.3f} ms  reproduction RMS {1e3 * rms_mp:.4f} mrad")
 
 
-def bench_real_time_factor(duration=5.0):
+def bench_real_time_factor(duration=5.0, repeats=3):
+    """Best of ``repeats`` interleaved runs of each variant (the machine's noise is +-20 %)."""
     t, Y = reach_demo()
     p = fit_dmp(t, Y, "ijspeert2013")
     roll = p.rollout(duration, 1e-3)
-    results = {}
-    for name, build in (
-            ("DiscreteTimeDmp (1 kHz)", lambda: build_dmp_arm(p)),
-            ("canonical + transformation, 1 kHz", lambda: build_dmp_arm(p, dmp_time_step=1e-3)),
-            ("canonical + transformation, cont.", lambda: build_dmp_arm(p, dmp_time_step=0.0)),
-            ("all-C++ TrajectorySource", lambda: build_trajectory_arm(
-                roll.t, roll.position, roll.velocity))):
-        arm = build()
-        sim = arm.simulator(p.y0)
-        sim.Initialize()
-        start = time.perf_counter()
-        sim.AdvanceTo(duration)
-        results[name] = duration / (time.perf_counter() - start)
+    builds = {
+        "DiscreteTimeDmp (1 kHz)": lambda: build_dmp_arm(p),
+        "canonical + transformation, 1 kHz": lambda: build_dmp_arm(p, dmp_time_step=1e-3),
+        "canonical + transformation, cont.": lambda: build_dmp_arm(p, dmp_time_step=0.0),
+        "all-C++ TrajectorySource": lambda: build_trajectory_arm(roll.t, roll.position,
+                                                                 roll.velocity),
+    }
+    results = {name: 0.0 for name in builds}
+    for _ in range(repeats):
+        for name, build in builds.items():
+            sim = build().simulator(p.y0)
+            sim.Initialize()
+            start = time.perf_counter()
+            sim.AdvanceTo(duration)
+            results[name] = max(results[name], duration / (time.perf_counter() - start))
     base = results["all-C++ TrajectorySource"]
     for name, rtf in results.items():
-        print(f"{name:32s} real-time factor {rtf:6.1f}  ({rtf / base:.2f}x the all-C++ rate)")
+        print(f"{name:36s} real-time factor {rtf:6.1f}  ({rtf / base:.2f}x the all-C++ rate)")
 
 
 if __name__ == "__main__":

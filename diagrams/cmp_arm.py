@@ -23,7 +23,7 @@ from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from mpdrake.models import (GRASP_FRAME_OFFSET, add_gripper, add_lwr4, add_payload,
@@ -78,7 +78,12 @@ class CmpArm:
     grasp: WeldGrasp | None
     world: World
     approach: str
-    logs: dict[str, VectorLogSink]
+    log: "_Log"
+
+    def traces(self, root_context) -> dict[str, np.ndarray]:
+        """The logged signals: "t", "state", "reference", "phase", "actuation", "feedback",
+        and "model", "payload", "contact" where present; each (T, size), every step."""
+        return self.log.traces(root_context)
 
     def simulator(self):
         """A simulator at the DMP's start, payload resting (not held), model "robot"."""
@@ -147,25 +152,41 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
         builder.Connect(block.torque_output, controller.GetInputPort("feedforward_torque"))
     if approach == "task":
         builder.ExportInput(controller.GetInputPort("model_select"), "model_select")
-    logs = {
-        "state": LogVectorOutput(arm_state, builder, world.time_step),
-        "reference": LogVectorOutput(block.desired_state_output, builder, world.time_step),
-        "phase": LogVectorOutput(block.phase_output, builder, world.time_step),
-        "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder,
-                                     world.time_step),
-        "feedback": LogVectorOutput(controller.GetOutputPort("feedback_torque"), builder,
-                                    world.time_step),
-    }
+    signals = {"state": arm_state, "reference": block.desired_state_output,
+               "phase": block.phase_output, "actuation": controller.GetOutputPort("actuation"),
+               "feedback": controller.GetOutputPort("feedback_torque")}
     if use_model:
-        logs["model"] = LogVectorOutput(controller.GetOutputPort("model_torque"), builder,
-                                        world.time_step)
+        signals["model"] = controller.GetOutputPort("model_torque")
     if grasp is not None:
-        logs["payload"] = LogVectorOutput(
-            plant.get_state_output_port(grasp.payload_body.model_instance()), builder,
-            world.time_step)
+        signals["payload"] = plant.get_state_output_port(grasp.payload_body.model_instance())
     if log_contact:  # a Python call per step: only when the experiment needs the force
-        logs["contact"] = _log_contact_force(builder, plant, world.time_step)
-    return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach, logs)
+        meter = builder.AddNamedSystem("gripper_contact_force", GripperContactForce(plant))
+        builder.Connect(plant.get_contact_results_output_port(), meter.contact_results_input)
+        signals["contact"] = meter.force_output
+    log = _Log(builder, signals, world.time_step)
+    return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach, log)
+
+
+class _Log:
+    """Every signal through one Multiplexer into one VectorLogSink: one logging event a step
+    instead of one per signal (which cost about 1.3 µs each at 1 kHz)."""
+
+    def __init__(self, builder, signals: dict, period: float) -> None:
+        sizes = [port.size() for port in signals.values()]
+        mux = builder.AddNamedSystem("log_mux", Multiplexer(sizes))
+        for i, port in enumerate(signals.values()):
+            builder.Connect(port, mux.get_input_port(i))
+        self.sink = LogVectorOutput(mux.get_output_port(), builder, period)
+        edges = np.cumsum([0] + sizes)
+        self.slices = {name: slice(a, b) for name, a, b in zip(signals, edges[:-1], edges[1:])}
+
+    def traces(self, root_context) -> dict[str, np.ndarray]:
+        """{"t": (T,), name: (T, size)} of everything logged so far."""
+        log = self.sink.FindLog(root_context)
+        data = log.data()
+        out = {name: data[s].T for name, s in self.slices.items()}
+        out["t"] = log.sample_times()
+        return out
 
 
 class _CppReference:
@@ -200,10 +221,3 @@ def _add_payload_and_table(plant: MultibodyPlant, q_pick: np.ndarray) -> WeldGra
     payload = add_payload(plant, X_WP=X_WO)
     return WeldGrasp(plant, plant.GetFrameByName("grasp_frame"),
                      plant.GetBodyByName("payload", payload), X_GO)
-
-
-def _log_contact_force(builder, plant, period):
-    """Log the total contact force on the gripper (N, world frame) every step."""
-    meter = builder.AddNamedSystem("gripper_contact_force", GripperContactForce(plant))
-    builder.Connect(plant.get_contact_results_output_port(), meter.contact_results_input)
-    return LogVectorOutput(meter.force_output, builder, period)

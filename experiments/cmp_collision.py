@@ -107,14 +107,13 @@ def _execute(dmp, approach, stiffness, world, kinematics, tp=None) -> tuple[Coll
                         log_contact=world.obstacle is not None)
     sim = arm.simulator()
     sim.AdvanceTo(T_END)
-    context = sim.get_context()
-    logs = {name: log.FindLog(context) for name, log in arm.logs.items()}
-    t = logs["state"].sample_times()
-    p = kinematics.positions(logs["state"].data()[:7].T)
-    p_d = kinematics.positions(logs["reference"].data()[:7].T)
-    force = logs["contact"].data().T if "contact" in logs else np.zeros_like(p)
+    traces = arm.traces(sim.get_context())
+    p = kinematics.positions(traces["state"][:, :7])
+    p_d = kinematics.positions(traces["reference"][:, :7])
+    force = traces["contact"] if "contact" in traces else np.zeros_like(p)
     name = "cmp" if approach == "cmp" else "standard"
-    return CollisionRun(name, float(stiffness), t, p - p_d, force, p[:, 2], p_d[:, 2]), logs
+    return CollisionRun(name, float(stiffness), traces["t"], p - p_d, force, p[:, 2],
+                        p_d[:, 2]), traces
 
 
 def run(out_dir: str | Path = "out/cmp-collision", *, quick: bool = False) -> CollisionResult:
@@ -125,9 +124,9 @@ def run(out_dir: str | Path = "out/cmp-collision", *, quick: bool = False) -> Co
     kinematics = ToolKinematics()
     free = World(payload_mass=None)
     # Learning without the obstacle, high gains (24), τ_x = τ_m − f_dynamic (25).
-    _, logs = _execute(dmp, "robot", LEARNING_STIFFNESS, free, kinematics)
-    cmp = fit_cmp(dmp, logs["phase"].data()[0], logs["actuation"].data().T,
-                  logs["model"].data().T, {"task": "downward"})
+    _, traces = _execute(dmp, "robot", LEARNING_STIFFNESS, free, kinematics)
+    cmp = fit_cmp(dmp, traces["phase"][:, 0], traces["actuation"], traces["model"],
+                  {"task": "downward"})
     obstacle = RigidTransform([END[0], END[1], OBSTACLE_TOP - OBSTACLE_SIZE / 2])
     blocked = World(payload_mass=None, obstacle=obstacle)
     result = CollisionResult()

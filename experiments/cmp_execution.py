@@ -107,19 +107,16 @@ def execute(dmp: DmpPrimitive, approach: str, stiffness: float, mass: float, *,
     sim.AdvanceTo(T_END + SETTLE)
     wall = time.perf_counter() - start
 
-    logs = {name: log.FindLog(context) for name, log in arm.logs.items()}
-    t = logs["state"].sample_times()
-    q = logs["state"].data()[:7].T
-    q_ref = logs["reference"].data()[:7].T
+    traces = arm.traces(context)
+    t, q, q_ref = traces["t"], traces["state"][:, :7], traces["reference"][:, :7]
     inside = t <= T_END + 1e-9
     tcp_error = kinematics.positions(q[inside]) - kinematics.positions(q_ref[inside])
-    payload = logs["payload"].data()[4:7, -1]  # free body state: [quaternion, xyz, ...]
+    payload = traces["payload"][-1, 4:7]  # free body state: [quaternion, xyz, ...]
     place_error = float(np.linalg.norm(payload - kinematics.payload_place(dmp.goal)))
     return Execution(approach, float(stiffness), float(mass),
                      float(np.linalg.norm(tcp_error, axis=1).max()), grasped, place_error,
-                     t[inside], tcp_error, logs["phase"].data()[0], logs["actuation"].data().T,
-                     logs["feedback"].data().T,
-                     logs["model"].data().T if "model" in logs else None, wall)
+                     t[inside], tcp_error, traces["phase"][:, 0], traces["actuation"],
+                     traces["feedback"], traces.get("model"), wall)
 
 
 def learn_cmp(dmp: DmpPrimitive, mass: float, *, use_model: bool = True,

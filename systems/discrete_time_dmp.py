@@ -40,7 +40,7 @@ class DiscreteTimeDmp(LeafSystem):
     """
 
     def __init__(self, primitive: DmpPrimitive, time_step: float = 1e-3,
-                 lookahead: int = 256, tp: TorquePrimitive | None = None) -> None:
+                 lookahead: int = 1024, tp: TorquePrimitive | None = None) -> None:
         super().__init__()
         if not (np.isfinite(time_step) and time_step > 0):
             raise ValueError(f"DiscreteTimeDmp needs time_step > 0 s, got {time_step}")
@@ -50,6 +50,7 @@ class DiscreteTimeDmp(LeafSystem):
             raise ValueError(f"the TP has {tp.n_joints} joints, the DMP {primitive.n_dof}")
         self.primitive, self.time_step, self._lookahead = primitive, float(time_step), lookahead
         self.tp = tp
+        self._goal_scaled = primitive.formulation.scale == "goal"
         form, n = primitive.formulation, primitive.n_dof
         self._n, self._p = n, form.phase_dim
         self._discrete = form.kind == "discrete"
@@ -100,7 +101,7 @@ class DiscreteTimeDmp(LeafSystem):
         return self._filters[nu]
 
     def _offset(self, goal, start) -> np.ndarray | float:
-        return goal - start if self.primitive.formulation.scale == "goal" else 1.0
+        return goal - start if self._goal_scaled else 1.0
 
     def _table(self, nu, goal, start, phase, y, z, steps):
         """Rows of every state group for the current and the next ``steps`` steps."""
@@ -122,12 +123,14 @@ class DiscreteTimeDmp(LeafSystem):
         nu = self._tempo(context)
         goal = self.goal_input.Eval(context) if self.goal_input.HasValue(context) else \
             context.get_numeric_parameter(self._goal_index).get_value()
-        start = context.get_numeric_parameter(self._start_index).get_value()
+        # y0 only enters the (g − y0)-scaled formulation; skipping it saves a read a step.
+        start = context.get_numeric_parameter(self._start_index).get_value() \
+            if self._goal_scaled else self.primitive.y0
         z = context.get_discrete_state(3).get_value()
         if self.coupling_input.HasValue(context):
             self._coupled_step(context, discrete_state, nu, goal, start, z)
             return
-        key_goal, key_start = goal.tobytes(), start.tobytes()
+        key_goal, key_start = goal.tobytes(), start.tobytes() if self._goal_scaled else b""
         cache = self._cache
         if (cache is None or cache[0] != nu or cache[1] != key_goal or cache[2] != key_start
                 or cache[4] >= self._lookahead or cache[3][3][cache[4]].tobytes() != z.tobytes()):

@@ -163,7 +163,7 @@ def test_cmp_block_and_cpp_reference_agree(dmp):
                             cpp_reference=cpp)
         sim = arm.simulator()
         sim.AdvanceTo(1.0)
-        q[cpp] = arm.logs["state"].FindLog(sim.get_context()).data()[:7].T
+        q[cpp] = arm.traces(sim.get_context())["state"][:, :7]
     m = min(len(q[False]), len(q[True]))
     assert np.abs(q[False][:m] - q[True][:m]).max() < 1e-4
 

@@ -189,7 +189,7 @@ def simulate_fused(primitive, duration, *, command=None, goal=None, coupling=Non
 @pytest.mark.parametrize("name", ["ijspeert2013", "denisa2016_periodic", "gams2015_dp"])
 def test_fused_block_agrees_with_rollout(primitives, name):
     p = primitives[name]
-    t, y, yd, ydd, phase = simulate_fused(p, 1.5)  # > 256 steps: the table is rebuilt
+    t, y, yd, ydd, phase = simulate_fused(p, 1.5)  # > 1024 steps: the table is rebuilt
     roll = p.rollout(1.5, 1e-3)
     m = min(len(t), len(roll.t))
     span = np.ptp(roll.position, axis=0)
