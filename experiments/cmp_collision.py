@@ -1,9 +1,10 @@
 """Seed 001 Figs. 4-5: an unexpected collision with a soft obstacle.
 
 A downward movement of the tool is demonstrated, and its CMP learned with the high-gain
-controller (24), without the obstacle. It is then executed into a soft obstacle whose top
-lies 13 cm above the movement's end (a foam block of 2e3 N/m), three times: standard control (2) at k_s = 1000
-Nm/rad, standard control at k_s = 50, and the CMP (3) at k_s = 50. Paper: the stiff robot
+controller (24), without the obstacle. It is then executed into a soft obstacle (a foam
+block of 2e3 N/m) whose top lies 13 cm above the movement's end, three times: standard
+control (2) at k_s = 1000 Nm/rad, standard control at k_s = 50, and the CMP (3) at
+k_s = 50. Paper: the stiff robot
 tracks well and presses hard; the compliant standard one presses little but tracks poorly
 even before the contact; the CMP tracks well before the contact and presses about a
 quarter as hard as the stiff one.
@@ -179,6 +180,6 @@ def _plot(path: Path, result: CollisionResult) -> Path:
 
 
 if __name__ == "__main__":
-    from pathlib import Path as _Path
-    write_joint_csv(_Path(__file__).parent / DEMO_FILE,
-                    *tool_down_trajectory(tcp_path, T_END, np.array([0.0, -0.7, 0.0, 1.5, 0.0, -0.9, 0.0])))
+    q_start = np.array([0.0, -0.7, 0.0, 1.5, 0.0, -0.9, 0.0])
+    write_joint_csv(Path(__file__).parent / DEMO_FILE,
+                    *tool_down_trajectory(tcp_path, T_END, q_start))
