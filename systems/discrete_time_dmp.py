@@ -120,7 +120,13 @@ class DiscreteTimeDmp(LeafSystem):
 
     # --- the step ----------------------------------------------------------------------------
     def _update(self, context, discrete_state) -> None:
-        nu = self._tempo(context)
+        # Straight-line on purpose: it runs once per step of a 1 kHz loop, where each Python
+        # call costs about half a microsecond.
+        command = self.command_input
+        if command.HasValue(context):
+            nu = self._tempo(context)
+        else:
+            nu = 1.0 / self._nominal if self._discrete else self._nominal
         goal = self.goal_input.Eval(context) if self.goal_input.HasValue(context) else \
             context.get_numeric_parameter(self._goal_index).get_value()
         # y0 only enters the (g − y0)-scaled formulation; skipping it saves a read a step.
