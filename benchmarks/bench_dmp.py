@@ -65,7 +65,7 @@ def bench_fit_and_rollout():
           f"{mp_roll_med:.3f} ms  reproduction RMS {1e3 * rms_mp:.4f} mrad")
 
 
-def bench_real_time_factor(duration=5.0, repeats=3):
+def bench_real_time_factor(duration=5.0, repeats=5):
     """Best of ``repeats`` interleaved runs of each variant (the machine's noise is +-20 %)."""
     t, Y = reach_demo()
     p = fit_dmp(t, Y, "ijspeert2013")
