@@ -63,16 +63,16 @@ class ArmDiagram:
     reference_log: VectorLogSink
     dmp: DiscreteTimeDmp | DmpHandles | None = None
     meshcat: Meshcat | None = None
+    primitive: DmpPrimitive | None = None
 
     def simulator(self, q0: np.ndarray | None = None, v0: np.ndarray | None = None) -> Simulator:
         """A simulator whose arm starts at (q0, v0); default: the primitive's start, at rest."""
         sim = Simulator(self.diagram)
         context = sim.get_mutable_context()
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
-        if q0 is None and self.dmp is not None:
-            primitive = getattr(self.dmp, "transformation", self.dmp).primitive
-            q0 = primitive.y0
-            v0 = primitive.ydot0 if v0 is None else v0
+        if q0 is None and self.primitive is not None:
+            q0 = self.primitive.y0
+            v0 = self.primitive.ydot0 if v0 is None else v0
         if q0 is not None:
             self.plant.SetPositions(plant_context, np.asarray(q0, dtype=float))
         if v0 is not None:
@@ -134,7 +134,7 @@ def build_dmp_arm(primitive: DmpPrimitive, *, time_step: float = 1e-3,
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
     reference_log = LogVectorOutput(source.desired_state_output, builder, log_period)
     return ArmDiagram(builder.Build(), plant, controller_plant, controller, state_log,
-                      reference_log, dmp, meshcat)
+                      reference_log, dmp, meshcat, primitive)
 
 
 def build_trajectory_arm(t: np.ndarray, q: np.ndarray, v: np.ndarray, *,

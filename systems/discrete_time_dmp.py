@@ -80,7 +80,7 @@ class DiscreteTimeDmp(LeafSystem):
         self.tempo_output = self.DeclareVectorOutputPort(
             "tempo", 1, lambda c, o: o.SetAtIndex(0, self._tempo(c)),
             prerequisites_of_calc={self.command_input.ticket()})
-        self._filters: dict[float, tuple[TransformationFilter, np.ndarray]] = {}
+        self._filter_cache: tuple | None = None  # (ν, TransformationFilter, step matrix)
         self._cache = None  # (nu, goal bytes, start bytes, rows, cursor)
 
     # --- helpers -----------------------------------------------------------------------------
@@ -93,12 +93,13 @@ class DiscreteTimeDmp(LeafSystem):
         return 1.0 / command if self._discrete else float(command)
 
     def _filter(self, nu: float) -> tuple[TransformationFilter, np.ndarray]:
-        if nu not in self._filters:
+        """The filter and one-step matrix at tempo ν, rebuilt only when ν changes."""
+        if self._filter_cache is None or self._filter_cache[0] != nu:
             form = self.primitive.formulation
             flt = TransformationFilter(form.alpha_z, form.beta_z, nu, self.time_step)
-            self._filters = {nu: (flt, flt.discretization.step_matrix(form.alpha_z, form.beta_z,
-                                                                      nu))}
-        return self._filters[nu]
+            self._filter_cache = (nu, flt, flt.discretization.step_matrix(
+                form.alpha_z, form.beta_z, nu))
+        return self._filter_cache[1], self._filter_cache[2]
 
     def _offset(self, goal, start) -> np.ndarray | float:
         return goal - start if self._goal_scaled else 1.0

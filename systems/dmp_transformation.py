@@ -90,8 +90,7 @@ class DmpTransformation(TimeSteppedSystem):
         self._step_tempo, self._step = None, None
         self._lookahead = (None, None, None, 0)
         z0 = p.ydot0 / p.tempo
-        acc0 = p.tempo**2 * (self._alpha_z * (self._beta_z * (p.goal - p.y0) - z0)
-                             + p.forcing(p.phase0, p.goal)[0])
+        acc0 = self._initial_acceleration(p.y0, z0, p.goal, p.y0)
         desired = self.DeclareDiscreteState(np.concatenate([p.y0, p.ydot0]))  # group 0
         self.DeclareDiscreteState(z0)  # group 1
         acceleration = self.DeclareDiscreteState(acc0)  # group 2
@@ -117,10 +116,18 @@ class DmpTransformation(TimeSteppedSystem):
         context.get_mutable_numeric_parameter(self._start_index).SetFromVector(y0)
         z0 = ydot0 / self.primitive.tempo
         if self.time_step > 0:
+            goal = context.get_numeric_parameter(self._goal_index).get_value()
             context.SetDiscreteState(0, np.concatenate([y0, ydot0]))
             context.SetDiscreteState(1, z0)
+            context.SetDiscreteState(2, self._initial_acceleration(y0, z0, goal, y0))
         else:
             context.SetContinuousState(np.concatenate([y0, z0]))
+
+    def _initial_acceleration(self, y0, z0, goal, start) -> np.ndarray:
+        """ÿ at the primitive's phase0 and nominal tempo (the discrete state's start)."""
+        p = self.primitive
+        f = p.shape(p.phase0[None, :])[0] * (goal - start if p.formulation.scale == "goal" else 1.0)
+        return p.tempo * self._zdot(y0, z0, goal, f, p.tempo)
 
     def goal(self, context) -> np.ndarray:
         if self.goal_input.HasValue(context):
@@ -143,12 +150,10 @@ class DmpTransformation(TimeSteppedSystem):
         return self.coupling_input.Eval(context) if self.coupling_input.HasValue(context) else 0.0
 
     def _forcing_at(self, context, phase: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        p = self.primitive
-        features = p.basis.normalized(phase[None, :]) * p.phase_scale(phase)
         scale = 1.0
-        if p.formulation.scale == "goal":
+        if self.primitive.formulation.scale == "goal":
             scale = goal - context.get_numeric_parameter(self._start_index).get_value()
-        return (features @ p.weights)[0] * scale
+        return self.primitive.shape(phase[None, :])[0] * scale
 
     def _zdot(self, y, z, g, f, nu):
         return nu * (self._alpha_z * (self._beta_z * (g - y) - z) + f)
