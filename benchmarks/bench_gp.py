@@ -23,7 +23,7 @@ import warnings
 
 import numpy as np
 
-from harness import Stats, interleaved_rounds, real_time_factor, report_rates, run_parts
+from harness import interleaved_rounds, real_time_factor, report_rates, run_parts, time_us
 
 PREDICT_TARGET_US = 50.0
 
@@ -71,18 +71,6 @@ def _sklearn_models(process):
     return models, C.min(axis=0), np.ptp(C, axis=0)
 
 
-def _time_us(fn, repeat: int, rounds: int = 7) -> Stats:
-    """µs per call: the median over ``rounds`` rounds of ``repeat`` calls each."""
-    fn()
-    per_round = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(repeat):
-            fn()
-        per_round.append((time.perf_counter() - start) / repeat)
-    return Stats(1e6 * np.array(per_round))
-
-
 def bench_query(quick: bool) -> None:
     from mpdrake.systems.cmp import CmpGeneraliser
     generaliser = CmpGeneraliser.fit(example_cmps(30), restarts=0 if quick else 3)
@@ -91,13 +79,13 @@ def bench_query(quick: bool) -> None:
     repeat = 200 if quick else 2000
     print(f"one query of {process.n_outputs} outputs ({int((~process.constant).sum())} varying) "
           f"over {process.n_train} examples:")
-    ours = _time_us(lambda: process.predict(query), repeat)
+    ours = time_us(lambda: process.predict(query), repeat)
     verdict = "met" if ours.median <= PREDICT_TARGET_US else "MISSED"
     print(f"  GaussianProcess.predict     {ours} µs  [target <= {PREDICT_TARGET_US:g} µs: "
           f"{verdict}]")
-    parameters = _time_us(lambda: generaliser.parameters(query), repeat)
+    parameters = time_us(lambda: generaliser.parameters(query), repeat)
     print(f"  CmpGeneraliser.parameters   {parameters} µs")
-    generalise = _time_us(lambda: generaliser.generalise(query), repeat // 4)
+    generalise = time_us(lambda: generaliser.generalise(query), repeat // 4)
     print(f"  CmpGeneraliser.generalise   {generalise} µs")
     try:
         models, low, span = _sklearn_models(process)
@@ -109,7 +97,7 @@ def bench_query(quick: bool) -> None:
     def sklearn_query():
         return [mean + model.predict(x)[0] for _, mean, model in models]
 
-    theirs = _time_us(sklearn_query, max(repeat // 100, 3), rounds=5)
+    theirs = time_us(sklearn_query, max(repeat // 100, 3), rounds=5)
     varying = [j for j, _, _ in models]
     scale = process.outputs[:, varying].std(axis=0)
     error = np.max(np.abs(np.array(sklearn_query()) - process.predict(query)[varying]) / scale)

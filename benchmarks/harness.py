@@ -121,6 +121,19 @@ def time_calls(fn, repeat: int) -> tuple[Stats, object]:
     return Stats(1e3 * np.array(times)), out
 
 
+def time_us(fn, repeat: int, rounds: int = 7) -> Stats:
+    """µs per call: one warm-up call, then the median over ``rounds`` rounds of ``repeat``
+    calls each."""
+    fn()
+    per_round = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(repeat):
+            fn()
+        per_round.append((time.perf_counter() - start) / repeat)
+    return Stats(1e6 * np.array(per_round))
+
+
 def interleaved_rounds(variants: dict, rounds: int, measure) -> dict[str, np.ndarray]:
     """``measure(build)`` for every variant in each of ``rounds`` rounds, the order rotated
     every round. Returns {name: array of one value per round} (round order kept)."""

@@ -9,7 +9,7 @@ from pydrake.systems.framework import BasicVector, ValueProducer
 
 from mpdrake.systems.common.threads import small_linear_algebra
 
-from ._time_stepping import TimeSteppedSystem, check_time_step, checked_tempo
+from ..common.time_stepping import TimeSteppedSystem, check_time_step, checked_tempo
 from .lookahead import Segment
 from .primitive import DmpPrimitive
 

@@ -1,4 +1,5 @@
-"""Blocks that are continuous-time when ``time_step`` = 0 and discrete-time otherwise."""
+"""Blocks that are continuous-time when ``time_step`` = 0 and discrete-time otherwise (the DMP
+and CPG blocks share this)."""
 
 from __future__ import annotations
 
