@@ -23,8 +23,10 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed
 	$(BIN)/mpdrake demo
 
+# The suite's runs are single-threaded simulations: two pytest-xdist workers use both cores
+# (worksteal: an idle worker takes tests queued on the other, so the long tests spread out).
 test: $(VENV)/.installed-test
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist worksteal
 
 # `make bench` runs every benchmark (no test dependencies needed); BENCH_ARGS passes options,
 # e.g. `make bench BENCH_ARGS=--quick` (smoke run) or `BENCH_ARGS="--checkout /tmp/other"`.

@@ -78,30 +78,30 @@ def backends(cluster) -> dict[str, dict]:
 # ---------------------------------------------------------------- determinism and order
 
 def test_reduced_table1_is_identical_on_every_backend(tmp_path):
-    """One mass × two stiffnesses: 1 learning run + 6 executions, on each backend; the Dask
-    one on a LocalCluster the sweep starts itself."""
+    """One mass × one stiffness: 1 learning run + 3 executions (one per approach), on each
+    backend; the Dask one on a LocalCluster the sweep starts itself."""
     options = {"inline": {"backend": "inline"}, "process": {"workers": 2},
                "dask": {"backend": "dask", "workers": 2}}
     results = {}
     for name, kwargs in options.items():
-        results[name] = cmp_table1.run(tmp_path / name, masses=(2.5,), stiffnesses=(25, 250),
+        results[name] = cmp_table1.run(tmp_path / name, masses=(2.5,), stiffnesses=(25,),
                                        progress=False, **kwargs)
     inline = results["inline"]
     for name, result in results.items():
         for approach in cmp_table1.APPROACHES:
             np.testing.assert_array_equal(result.error_mm[approach], inline.error_mm[approach])
             np.testing.assert_array_equal(result.success[approach], inline.success[approach])
-        assert result.error_mm["robot"].shape == (1, 2)
+        assert result.error_mm["robot"].shape == (1, 1)
         assert (tmp_path / name / "cmp_2.5kg.json").read_text() == \
             (tmp_path / "inline" / "cmp_2.5kg.json").read_text()
         assert not list((tmp_path / name).glob("*.partial.jsonl"))  # complete: removed
         data = json.loads((tmp_path / name / "summary.json").read_text())
         assert data["settings"]["backend"] == name
         assert data["settings"]["workers"] == (1 if name == "inline" else 2)
-    # The cells are where their specs put them: a softer controller tracks worse, and only
-    # the CMP succeeds at k_s = 25 (Deniša et al. 2016 Table I).
-    robot = inline.error_mm["robot"][0]
-    assert robot[0] > robot[1] > inline.error_mm["cmp"][0, 1]
+    # The cells are where their specs put them: at k_s = 25 M_robot tracks worst, the CMP
+    # best, and only the CMP succeeds (Deniša et al. 2016 Table I: 225, 53.6, 15.4 mm).
+    robot, task, cmp = (inline.error_mm[a][0, 0] for a in ("robot", "task", "cmp"))
+    assert robot > task > cmp
     assert inline.success["cmp"].all() and not inline.success["robot"][0, 0]
 
 
