@@ -27,8 +27,9 @@ from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput, Multiplexer
 
-from mpdrake.models import (DynamicsErrors, Lwr4Description, SoftSlab, add_payload,
-                            add_soft_obstacle, add_soft_slab, add_table, make_lwr4_plant,
+from mpdrake.models import (DynamicsErrors, Lwr4Description, Platform, SoftSlab, add_payload,
+                            add_platform, add_soft_obstacle, add_soft_slab, add_table,
+                            make_lwr4_plant,
                             payload_in_grasp_frame, set_payload_mass, table_pose_under)
 from mpdrake.systems.cmp.impedance import CompliantImpedanceController, select_model
 from mpdrake.systems.cmp.torque_primitive import TorquePrimitive
@@ -49,7 +50,8 @@ class World:
     expects it (the hand then holds it that far off); ``obstacle``: the pose of the soft
     cube's centre (``soft_obstacle.sdf``), a ``SoftSlab``, or None; ``sensing_delay`` /
     ``actuation_delay``: seconds (multiples of ``time_step``) by which the controller sees the
-    state late / the robot applies the torque late."""
+    state late / the robot applies the torque late; ``platform``: a ``Platform`` on the table
+    (a raised place, Deniša et al. 2016 Table II) or None."""
 
     payload_mass: float | None = 0.5
     friction: JointFriction | None = field(default_factory=JointFriction)
@@ -58,6 +60,7 @@ class World:
     payload_offset: tuple = (0.0, 0.0)
     sensing_delay: float = 0.0
     actuation_delay: float = 0.0
+    platform: Platform | None = None
 
     def delay_steps(self, delay: float) -> int:
         """``delay`` in time steps; a delay that is not a whole number of them raises."""
@@ -209,6 +212,8 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
         add_soft_slab(plant, world.obstacle)
     elif world.obstacle is not None:
         add_soft_obstacle(plant, world.obstacle)
+    if world.platform is not None:
+        add_platform(plant, world.platform)
     plant.Finalize()
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)

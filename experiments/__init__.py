@@ -3,8 +3,8 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 ``summary.json`` beside its figures (``experiments.summary``). The CLI runs them as
 ``mpdrake reproduce NAME``."""
 
-from . import (cmp_collision, cmp_generalise, cmp_handle, cmp_learning_gain, cmp_table1,
-               dp_tempo, dual_arm_ilc, dual_arm_tempo)
+from . import (cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle, cmp_learning_gain,
+               cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo)
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -31,4 +31,7 @@ EXPERIMENTS = {
     cmp_handle.NAME: (cmp_handle.run, "Deniša et al. 2016 Figs. 8-10: periodic CMPs turning "
                                       "a table's crank, generalised over height and frequency, "
                                       "recomputed online"),
+    cmp_generalise_2d.NAME: (cmp_generalise_2d.run,
+                             "Deniša et al. 2016 Table II / Fig. 7: CMPs generalised over "
+                             "[goal height, mass] by GPs, 30 examples, 99 queries at k_s = 50"),
 }

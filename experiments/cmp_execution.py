@@ -106,14 +106,17 @@ PICK_AND_PLACE = Schedule(T_END + SETTLE, ((T_GRASP, "grasp", CmpArm.close_hand)
                                            (T_RELEASE, "release", CmpArm.open_hand)))
 
 
-def score(arm, run: ScheduledRun, kinematics: ToolKinematics) -> Execution:
-    """e_m (eq (43)) over [0, T_END] and the success of one pick-and-place run."""
+def score(arm, run: ScheduledRun, kinematics: ToolKinematics,
+          place: np.ndarray | None = None) -> Execution:
+    """e_m (eq (43)) over [0, T_END] and the success of one pick-and-place run. ``place``:
+    where the object is to be set down (default: where the hand holds it at the DMP's goal)."""
     traces = run.traces
     t, q, q_ref = traces["t"], traces["state"][:, :7], traces["reference"][:, :7]
     inside = t <= T_END + 1e-9
     tcp_error = kinematics.positions(q[inside]) - kinematics.positions(q_ref[inside])
     payload = traces["payload"][:, 4:7]  # free body state: [quaternion, xyz, ...]
-    place = kinematics.payload_place(arm.dmp.primitive.goal)
+    if place is None:
+        place = kinematics.payload_place(arm.dmp.primitive.goal)
     dwell = (t >= T_RELEASE - DWELL - 1e-9) & (t <= T_RELEASE + 1e-9)
     place_error = float(np.linalg.norm(payload[-1] - place))
     dwell_error = float(np.linalg.norm(payload[dwell] - place, axis=1).max())
@@ -127,14 +130,15 @@ def score(arm, run: ScheduledRun, kinematics: ToolKinematics) -> Execution:
 def execute(dmp: DmpPrimitive, approach: str, stiffness: float, mass: float, *,
             cmp: CompliantMovementPrimitive | None = None, kinematics: ToolKinematics | None = None,
             world: World | None = None, use_model: bool = True,
-            model: ControllerModel = PAPER_MODEL) -> Execution:
+            model: ControllerModel = PAPER_MODEL, place: np.ndarray | None = None) -> Execution:
     """Run the pick-and-place once and score it. ``mass``: the object's mass as M_task models
-    it; the simulated object's is ``world.payload_mass`` (default: ``mass``)."""
+    it; the simulated object's is ``world.payload_mass`` (default: ``mass``); ``place`` as
+    for ``score``."""
     world = world or World(payload_mass=mass)
     arm = build_cmp_arm(dmp, stiffness=stiffness, approach=approach, world=world,
                         tp=None if cmp is None else cmp.tp, use_model=use_model, model=model,
                         task_mass=mass if approach == "task" else None)
-    return score(arm, run_schedule(arm, PICK_AND_PLACE), kinematics or ToolKinematics())
+    return score(arm, run_schedule(arm, PICK_AND_PLACE), kinematics or ToolKinematics(), place)
 
 
 def learn_pick_and_place_cmp(dmp: DmpPrimitive, mass: float, *, use_model: bool = True,

@@ -14,6 +14,8 @@ one thing; every public name is re-exported here:
   and centres of mass of the controller's model off by a reproducible draw);
 * ``cmp_scene``: the world of the compliant-movement-primitive experiments (gripper, table,
   payload, soft obstacle; ``add_gripper`` and the functions after it);
+* ``cmp_platform``: a box on the CMP table whose top is a raised place (``Platform``,
+  ``add_platform``; the goal heights of Deniša et al. 2016 Table II);
 * ``handle_table``: the height-adjustable table with a crank handle of the periodic CMP
   experiment (``HandleTableDescription``, ``add_handle_table``, ``grip_handle``, the crank's
   friction ``CrankLoad`` and the camera's height estimate ``MeasuredHeight``);
@@ -37,8 +39,9 @@ Example::
 
 from __future__ import annotations
 
-from . import cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package
+from . import cmp_platform, cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package
 from .cmp_scene import *  # noqa: F403  (each module's __all__ lists its public names)
+from .cmp_platform import *  # noqa: F403
 from .dynamics_errors import *  # noqa: F403
 from .handle_table import *  # noqa: F403
 from .humanoid import *  # noqa: F403
@@ -47,4 +50,4 @@ from .package import *  # noqa: F403
 
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
-           *humanoid.__all__]
+           *humanoid.__all__, *cmp_platform.__all__]

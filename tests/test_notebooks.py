@@ -146,7 +146,9 @@ def test_cmp_generalisation(run_notebook):
     # Deniša et al. 2016 Fig. 6: generalisation adds no significant error (our bound 1.5x)
     assert number_after(text, "generalised / learned e_m:") < 1.5
     assert "placed: True), learned" in text
-    assert images(nb) >= 3
+    # the raised place of Table II: the 111.7 mm query's platform top, 111.7 mm above the table
+    assert abs(number_after(text, "platform top") - 111.7) < 0.05
+    assert images(nb) >= 4
 
 
 def test_cmp_handle(run_notebook):

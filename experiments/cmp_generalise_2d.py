@@ -1,0 +1,182 @@
+"""Deniša et al. 2016 Table II and Fig. 7: CMPs generalised over a 2-D query c = [c_g, c_m]
+(eq (44)), the goal height and the object's mass.
+
+Six demonstrations of the pick-and-place (``pick_place_demo(height)``, the place raised by
+0, 44.7, …, 224.4 mm; an object set down on a ``Platform`` whose top is that far above the
+table), each tracked by the high-gain controller (eq (24)) with the five masses 0.5 … 4.5 kg:
+30 example CMPs (eq (46)). A ``CmpGeneraliser`` (a Gaussian process per CMP parameter, the
+query's height and mass each normalised by its training range, eqs (35)-(39)) gives the CMP
+at each of the 99 queries of Table II (11 heights × 9 masses, 30 trained and 69 new), and the
+whole generalised CMP (DMP goal and weights included; no demonstration of an untrained height
+is used) is executed at k_s = 50 Nm/rad with the platform at the query's height. e_m is
+eq (43) against the generalised CMP's own reference; success (``cmp_execution``) is measured
+at the query's place, the top of its platform. A three-stage sweep (``mpdrake.sweep``): the
+learning runs, the generaliser fit in the main process, the executions.
+
+Must hold: the mean e_m over the untrained queries within 1.3× of the trained ones' (paper
+18.5 vs 17.7 mm); every execution places the object; e_m larger at the heaviest mass ("the
+tracking error is slightly larger when the mass of the object increases").
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from mpdrake.diagrams.cmp_arm import World
+from mpdrake.models import PAYLOAD_SIZE, Platform
+from mpdrake.sweep import Stage, Sweep
+from mpdrake.systems.cmp.generalisation import CmpGeneraliser
+from mpdrake.systems.dmp.fit import fit_dmp
+
+from . import summary as report
+from .cmp_execution import (LEARNING_STIFFNESS, PLACE_TOLERANCE, ToolKinematics, execute,
+                            learn_pick_and_place_cmp)
+from .cmp_generalise import _cmp_from_text, _cmp_text
+from .cmp_table1 import _per_thread
+from .pick_place import pick_place_demo
+from .table2_result import HEIGHTS_MM, MASSES_KG, TRAIN_HEIGHTS_MM, TRAIN_MASSES_KG, Table2Result
+
+NAME = "cmp-generalise-2d"
+STIFFNESS = 50.0  # Nm/rad, "throughout this experiment"
+# quick: a patch of the full grid at the paper's spacing (45 mm, 1 kg): three training heights
+# × two training masses, queried at two training corners and at two pairs new in both
+# coordinates (the same mean mass, 3 kg, as e_m grows with the mass).
+QUICK = {"heights_mm": (0.0, 44.7, 89.2), "masses_kg": (2.5, 3.5),
+         "queries": ((0.0, 2.5), (89.2, 3.5), (22.5, 3.0), (67.2, 3.0))}
+
+
+@dataclass(frozen=True)
+class LearningRun2d:
+    """One example CMP: the high-gain pick-and-place to the place ``height_mm`` up,
+    carrying ``mass`` kg."""
+
+    height_mm: float
+    mass: float
+
+
+@dataclass(frozen=True)
+class ExecutionRun2d:
+    """One cell of Table II: the generalised CMP of [``height_mm``, ``mass``] (``cmp_file``,
+    the text of its file) executed at ``stiffness`` with the platform at ``height_mm``."""
+
+    height_mm: float
+    mass: float
+    stiffness: float
+    cmp_file: str = field(repr=False)
+
+
+@lru_cache(maxsize=1)
+def place_geometry() -> tuple[np.ndarray, float]:
+    """(x, y) of the object's place and the world height of the table top: where the hand
+    of the shipped demonstration holds the object at the place (on the table, as at the pick)
+    and under it at the pick."""
+    _, q = pick_place_demo()
+    kinematics = ToolKinematics()
+    table_top = float(kinematics.payload_place(q[0])[2] - PAYLOAD_SIZE[2] / 2)
+    return kinematics.payload_place(q[-1])[:2].copy(), table_top
+
+
+def place(height_mm: float) -> np.ndarray:
+    """Where the object rests when set down on the platform of ``height_mm``."""
+    xy, table_top = place_geometry()
+    return np.array([*xy, table_top + 1e-3 * height_mm + PAYLOAD_SIZE[2] / 2])
+
+
+def world(height_mm: float, mass: float) -> World:
+    """The pick-and-place world with a platform of ``height_mm`` at the place (none at 0)."""
+    if height_mm == 0.0:
+        return World(payload_mass=mass)
+    xy, table_top = place_geometry()
+    return World(payload_mass=mass, platform=Platform(tuple(xy), table_top, 1e-3 * height_mm))
+
+
+@lru_cache(maxsize=16)
+def _demo_dmp(height_mm: float):
+    t, q = pick_place_demo(1e-3 * height_mm)
+    return fit_dmp(t, q, "denisa2016_discrete")
+
+
+def learn(spec: LearningRun2d) -> dict:
+    """Sweep stage 1: the example CMP of ``spec`` as the text of its ``save_cmp`` file."""
+    cmp, learning = learn_pick_and_place_cmp(_demo_dmp(spec.height_mm), spec.mass,
+                                             kinematics=_per_thread(ToolKinematics),
+                                             world=world(spec.height_mm, spec.mass))
+    return {"height_mm": spec.height_mm, "mass_kg": spec.mass, "max_error_m": learning.max_error,
+            "cmp_file": _cmp_text(cmp)}
+
+
+def execute_cell(spec: ExecutionRun2d) -> dict:
+    """Sweep stage 2: e_m (m), success and the placement error (m) of one generalised CMP,
+    its own DMP driving the arm; and how far from the query's place its goal holds the object
+    (m)."""
+    cmp = _cmp_from_text(spec.cmp_file)
+    kinematics = _per_thread(ToolKinematics)
+    target = place(spec.height_mm)
+    run_ = execute(cmp.dmp, "cmp", spec.stiffness, spec.mass, cmp=cmp, kinematics=kinematics,
+                   world=world(spec.height_mm, spec.mass), place=target)
+    offset = float(np.linalg.norm(kinematics.payload_place(cmp.dmp.goal) - target))
+    return {"max_error_m": run_.max_error, "success": run_.success, "grasped": run_.grasped,
+            "placement_error_m": run_.placement_error, "goal_offset_m": offset}
+
+
+def run(out_dir: str | Path = "out/cmp-generalise-2d", *, quick: bool = False,
+        progress: bool = True, workers: int | None = None, scheduler: str | None = None,
+        backend: str | None = None) -> Table2Result:
+    """Learn, generalise and execute (module docstring). ``quick``: 3 heights × 2 masses
+    train, 4 queries (``QUICK``). ``workers``, ``scheduler``, ``backend`` are ``Sweep``'s;
+    finished runs are kept in ``out_dir/*.partial.jsonl`` until the table is complete."""
+    heights = QUICK["heights_mm"] if quick else TRAIN_HEIGHTS_MM
+    masses = QUICK["masses_kg"] if quick else TRAIN_MASSES_KG
+    queries = QUICK["queries"] if quick else tuple((h, m) for m in MASSES_KG for h in HEIGHTS_MM)
+    start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sweep = Sweep(backend=backend, workers=workers, scheduler=scheduler, results_dir=out,
+                  progress=progress, label="CMP generalisation over [height, mass]")
+    fitted: dict = {}
+
+    def executions(results: dict) -> list[ExecutionRun2d]:
+        examples = [({"height_mm": r["height_mm"], "mass_kg": r["mass_kg"]},
+                     _cmp_from_text(r["cmp_file"])) for r in results["learning"]]
+        generaliser = CmpGeneraliser.fit(examples)
+        process = generaliser.process
+        fitted.update(noise_median=float(np.median(process.noise)),
+                      length_scale_median=float(np.median(process.length_scale)),
+                      outputs=int(process.n_outputs))
+        fitted["learning_error_mm"] = [1e3 * r["max_error_m"] for r in results["learning"]]
+        return [ExecutionRun2d(h, m, STIFFNESS,
+                               _cmp_text(generaliser.generalise({"height_mm": h, "mass_kg": m})))
+                for h, m in queries]
+
+    results = sweep.run([
+        Stage("learning", learn, [LearningRun2d(h, m) for m in masses for h in heights]),
+        Stage("executions", execute_cell, executions)])
+    cells = results["executions"]
+    result = Table2Result(queries, tuple(heights), tuple(masses),
+                          error_mm=np.array([1e3 * c["max_error_m"] for c in cells]),
+                          placement_mm=np.array([1e3 * c["placement_error_m"] for c in cells]),
+                          success=np.array([bool(c["success"]) for c in cells]),
+                          goal_offset_mm=np.array([1e3 * c["goal_offset_m"] for c in cells]),
+                          learning_error_mm=np.array(fitted.pop("learning_error_mm")),
+                          hyperparameters=fitted)
+    result.settings = {"training_heights_mm": heights, "training_masses_kg": masses,
+                       "queries": [list(q) for q in queries], "stiffness_nm_per_rad": STIFFNESS,
+                       "learning_stiffness_nm_per_rad": LEARNING_STIFFNESS,
+                       "formulation": "denisa2016_discrete",
+                       "generaliser": "one GP per CMP parameter, eqs (36)-(39), the query "
+                                      "[height_mm, mass_kg] normalised per dimension by its "
+                                      "training range",
+                       "place_tolerance_m": PLACE_TOLERANCE, **fitted, **sweep.settings()}
+    result.files.update(result.write(out))
+    result.wall = time.perf_counter() - start
+    result.files["summary"] = report.write(out, NAME, result, quick=quick)
+    return result
+
+
+__all__ = ["run", "NAME", "QUICK", "STIFFNESS", "LearningRun2d", "ExecutionRun2d", "learn",
+           "execute_cell", "world", "place", "place_geometry"]
