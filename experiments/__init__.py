@@ -5,6 +5,7 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 
 from . import (cmp_collision, cmp_generalise, cmp_handle, cmp_learning_gain, cmp_table1,
                dp_tempo, dual_arm_ilc, dual_arm_tempo)
+from . import soft_arm_ellipse, soft_arm_library
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -31,4 +32,10 @@ EXPERIMENTS = {
     cmp_handle.NAME: (cmp_handle.run, "Deniša et al. 2016 Figs. 8-10: periodic CMPs turning "
                                       "a table's crank, generalised over height and frequency, "
                                       "recomputed online"),
+    soft_arm_library.NAME: (soft_arm_library.run,
+                            "Oikonomou et al. 2023 Sec. 5.1: the soft arm's ProMP library from "
+                            "directed demonstrations, I-SSGPR offline errors"),
+    soft_arm_ellipse.NAME: (soft_arm_ellipse.run,
+                            "Oikonomou et al. 2023 Fig. 10 / Table 1: ProMP composition tracing "
+                            "an 8 cm circle with 4, 8, 12 conditioning points"),
 }

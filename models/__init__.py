@@ -19,7 +19,9 @@ one thing; every public name is re-exported here:
   friction ``CrankLoad`` and the camera's height estimate ``MeasuredHeight``);
 * ``humanoid``: the dual-arm humanoid upper body holding a box on two bushings
   (``HumanoidDescription``, ``make_dual_arm_plant``, ``arm_model_plant``, ``HOME``) and the
-  hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``).
+  hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``);
+* ``soft_arm``: the two-module tendon-driven soft arm of Oikonomou et al. 2023
+  (``SoftArmDescription``, ``make_soft_arm_plant``, ``Tendons``, ``TipTracker``).
 
 Model sources and assumptions are documented in ``README.md``.
 
@@ -37,14 +39,15 @@ Example::
 
 from __future__ import annotations
 
-from . import cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package
+from . import cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package, soft_arm
 from .cmp_scene import *  # noqa: F403  (each module's __all__ lists its public names)
 from .dynamics_errors import *  # noqa: F403
 from .handle_table import *  # noqa: F403
 from .humanoid import *  # noqa: F403
 from .lwr4 import *  # noqa: F403
 from .package import *  # noqa: F403
+from .soft_arm import *  # noqa: F403
 
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
-           *humanoid.__all__]
+           *humanoid.__all__, *soft_arm.__all__]

@@ -170,7 +170,21 @@ def test_cmp_handle(run_notebook):
     assert images(nb) >= 4  # the circles, the generalised TPs, Figs. 9 and 10
 
 
+def test_soft_arm_promp(run_notebook):
+    nb = run_notebook("soft_arm_promp.ipynb")
+    text = printed(nb)
+    assert "'motor_position', 'plant_state'" in text  # the Tendons block was shown
+    assert number_after(text, "tip after pulling tendon 0 [m]: [") > 0.02  # toward +x
+    assert number_after(text, "z module error [mm]:") < 3.5  # paper: 3.5 ± 1.4 mm
+    assert number_after(text, "IK module error [ticks]:") < 535  # paper: 535 ± 316
+    # Oikonomou et al. 2023 Table 1: about 2.3 cm on the 8 cm circle; 0.28 R = 2.24 cm
+    assert 0 < number_after(text, "mean position error [cm]:") < 2.24
+    assert number_after(text, "replans:") > 0
+    assert images(nb) >= 2  # the library and the circle
+
+
 def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
-              "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb"}
+              "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb",
+              "soft_arm_promp.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested

@@ -1,0 +1,186 @@
+"""Oikonomou et al. 2023 Fig. 10 and Table 1: the ProMP-based method tracing a circle in the
+xy plane (their trajectory 1: radius 0.08 m) with 4, 8 and 12 conditioning points a period,
+five periods, on the simulated soft arm with tracker noise and online I-SSGPR updates.
+
+Must hold (paper: e_p 2.2-2.3 cm on average on the 8 cm circle, and the planned path "relatively
+close" to the executed one): the mean position error at the conditioning points is at most
+0.28 × the radius, and the mean planned-executed path distance is no larger than that error.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
+from mpdrake.systems.composition.plan import task_plan
+from mpdrake.systems.composition.segmentation import periodic_phases
+
+from . import summary as report
+from .soft_arm_common import OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
+from .soft_arm_metrics import path_distance, point_errors
+
+NAME = "soft-arm-ellipse"
+RADIUS = 0.08            # m, the paper's trajectory 1 (Table 2: amplitudes 0.080 m)
+RADIUS_FRACTION = 0.28   # must hold: mean e_p <= 0.28 R (paper 2.2-2.3 cm on 8 cm)
+PAPER_EP_CM = {4: 2.23, 8: 2.31, 12: 2.27}  # Table 1, the mean over its CP_S..CP_E columns
+PAPER_RATIO = {4: 1.14, 8: 1.25, 12: 1.22}  # Table 1, mean speed ratio
+PAPER_DIR_DEG = {4: 10.95, 8: 11.35, 12: 4.68}  # Table 1, mean direction error
+SETTLE = 2.0             # s at the start corner before the plan starts
+
+
+@dataclass
+class EllipseRun:
+    n_points: int
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    t: np.ndarray
+    executed: np.ndarray
+    planned: np.ndarray
+    errors: dict
+    corner_errors: tuple[float, float]
+    path_distance: float
+    replans: int
+
+    def per_point(self, key: str) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and std over the periods of each point of a period."""
+        values = self.errors[key][:-1].reshape(-1, self.n_points)
+        return values.mean(axis=0), values.std(axis=0)
+
+
+@dataclass
+class EllipseResult(report.Reported):
+    runs: dict[int, EllipseRun]
+    settings: dict = field(default_factory=dict)
+    files: dict[str, Path] = field(default_factory=dict)
+    wall: float = 0.0
+    paper = OIKONOMOU_2023
+    figure = "Fig. 10, Table 1"
+
+    def mean_error(self, n: int) -> float:
+        return float(self.runs[n].errors["position"].mean())
+
+    def headline(self) -> list[report.Headline]:
+        out = []
+        for n, run in self.runs.items():
+            out += [
+                report.Headline(f"{n} points: mean e_p at the conditioning points",
+                                100 * self.mean_error(n), PAPER_EP_CM[n], "cm"),
+                report.Headline(f"{n} points: mean velocity direction error",
+                                float(run.errors["direction_deg"].mean()), PAPER_DIR_DEG[n],
+                                "deg"),
+                report.Headline(f"{n} points: mean speed ratio |v_exec| / |v_des|",
+                                float(run.errors["speed_ratio"].mean()), PAPER_RATIO[n], "1"),
+                report.Headline(f"{n} points: mean planned-executed path distance",
+                                100 * run.path_distance, None, "cm",
+                                "paper: 'relatively close' (Fig. 10)")]
+        return out
+
+    def must_hold(self) -> list[report.MustHold]:
+        out = []
+        for n, run in self.runs.items():
+            out += [
+                report.MustHold(f"{n} points: mean position error at the conditioning points "
+                                f"<= {RADIUS_FRACTION} x radius", self.mean_error(n),
+                                RADIUS_FRACTION * RADIUS, "<="),
+                report.MustHold(f"{n} points: mean planned-executed path distance <= the "
+                                f"mean position error", run.path_distance,
+                                self.mean_error(n), "<=")]
+        return out
+
+    def summary(self) -> str:
+        lines = ["Circle r = 8 cm (Oikonomou et al. 2023 Fig. 10 / Table 1), "
+                 f"{self.settings.get('periods')} periods:"]
+        for n, run in self.runs.items():
+            e = run.errors
+            lines.append(f"  {n:2d} points: e_p {100 * e['position'].mean():.2f} ± "
+                         f"{100 * e['position'].std():.2f} cm (paper {PAPER_EP_CM[n]}), "
+                         f"direction {e['direction_deg'].mean():.1f}° (paper "
+                         f"{PAPER_DIR_DEG[n]}), ratio {e['speed_ratio'].mean():.2f} (paper "
+                         f"{PAPER_RATIO[n]}), planned-executed {100 * run.path_distance:.2f} cm,"
+                         f" corners {100 * run.corner_errors[0]:.1f}/"
+                         f"{100 * run.corner_errors[1]:.1f} cm, {run.replans} replans")
+        lines += [m.line() for m in self.must_hold()]
+        lines += [f"wrote {p}" for p in self.files.values()]
+        return "\n".join(lines)
+
+
+def primitive_speed(knowledge: SoftArmKnowledge) -> float:
+    """The library's mean tip speed: mean path length / d_ref."""
+    lengths = [np.linalg.norm(np.diff(p.mean_path(200)[:, :2], axis=0), axis=1).sum()
+               for p in knowledge.library.primitives]
+    return float(np.mean(lengths) / knowledge.library.d_ref)
+
+
+def circle_points(knowledge: SoftArmKnowledge, n: int, periods: int):
+    """The desired circle's centre, period, and its points: times, (x, y, z), velocities;
+    and the corner on the border nearest the first point."""
+    lo, hi = knowledge.library.bounds()
+    centre = 0.5 * (lo + hi)
+    period = 2 * np.pi * RADIUS / primitive_speed(knowledge)
+    phase = np.r_[np.concatenate([periodic_phases(n) + 2 * np.pi * k for k in range(periods)]),
+                  2 * np.pi * periods]
+    xy = centre + RADIUS * np.c_[np.cos(phase), np.sin(phase)]
+    omega = 2 * np.pi / period
+    velocity = RADIUS * omega * np.c_[-np.sin(phase), np.cos(phase)]
+    corner_xy = np.array([hi[0], centre[1]])
+    speed = RADIUS * omega
+    lead = max(1.0, 2 * np.linalg.norm(xy[0] - corner_xy) / speed)
+    times = SETTLE + lead + phase / omega
+    positions = np.c_[xy, knowledge.z_of(xy)]
+    corner = np.r_[corner_xy, knowledge.z_of(corner_xy)]
+    return centre, period, lead, times, positions, velocity, corner
+
+
+def execute(knowledge: SoftArmKnowledge, n: int, periods: int, *, random_state: int = 0,
+            learn_online: bool = True) -> EllipseRun:
+    _, _, lead, times, positions, velocities, corner = circle_points(knowledge, n, periods)
+    task = task_plan(knowledge.library, times, positions, velocities, corner, corner,
+                     lead=lead)
+    world = build_soft_arm_planner(knowledge.description, knowledge.library, task,
+                                   knowledge.ik_model, knowledge.ik_state,
+                                   learn_online=learn_online)
+    t, tip, _, planned, state = world.run(random_state=random_state)
+    errors = point_errors(t, tip[:, :2], times, positions, velocities)
+    corners = tuple(float(np.linalg.norm(np.array([np.interp(tc, t, tip[:, k])
+                                                   for k in range(2)]) - corner[:2]))
+                    for tc in (task.start[0], task.end[0]))
+    window = (t >= times[0]) & (t <= times[-1])
+    dense = np.linspace(times[0], times[-1], 4000)
+    distance = path_distance(tip[window, :2], task(dense)[:, :2])
+    return EllipseRun(n, times, positions, velocities, t, tip, planned, errors, corners,
+                      distance, state.replans)
+
+
+def run(out_dir: str | Path = "out/soft-arm-ellipse", *, quick: bool = False,
+        knowledge: SoftArmKnowledge | None = None, random_state: int = 0) -> EllipseResult:
+    """``knowledge``: a library and models learned before (``learn_knowledge``); learned
+    here at the same size when not given."""
+    start = time.perf_counter()
+    knowledge = knowledge or learn_knowledge(quick, random_state=random_state,
+                                             show_progress=not quick)
+    counts, periods = ((8,), 1) if quick else ((4, 8, 12), 5)
+    result = EllipseResult({}, settings={
+        "radius_m": RADIUS, "points_per_period": list(counts), "periods": periods,
+        "tracker_noise_m": knowledge.description.tracker_noise,
+        "period_s": float(circle_points(knowledge, counts[0], 1)[1]),
+        "d_ref_s": knowledge.library.d_ref, "library_primitives": len(knowledge.library.primitives),
+        "blend": "paper: d_n = d_ref / l_n, a_i = 1/n_i", "transition_hold": 0.2,
+        "online_learning": True, "random_state": random_state})
+    for n in counts:
+        result.runs[n] = execute(knowledge, n, periods, random_state=random_state + n)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    from .soft_arm_plots import plot_ellipses, write_table
+    result.files["plot"] = plot_ellipses(out / "fig10_ellipses.png", result)
+    result.files["table"] = write_table(out / "table1.csv", result)
+    result.wall = time.perf_counter() - start
+    result.files["summary"] = report.write(out, NAME, result, quick=quick)
+    return result
+
+
+__all__ = ["NAME", "run", "execute", "EllipseResult", "EllipseRun", "circle_points"]

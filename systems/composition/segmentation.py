@@ -1,0 +1,78 @@
+"""Path segmentation into conditioning points (Oikonomou et al. 2023, Section 3.4; Section 4.2
+for periodic paths).
+
+Change points of the movement direction by the change point test (CPT) of Byrne et al. 2009,
+as binary segmentation: for a run of unit step directions u_1..u_n, the cumulative sum of
+their deviations from the run's mean direction, S_k = Σ_{i<=k} (u_i − ū), is largest in norm
+at the most likely change; it is significant when max_k |S_k| exceeds that of all but a
+fraction ``alpha`` of ``n_permutations`` random orderings of the same directions (a
+randomisation test, as theirs). Runs are split recursively until no change is significant.
+Then ⌊h / h_max⌋ evenly spaced points are added where consecutive points are h > h_max apart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mpdrake.systems.common.validation import check_finite, check_positive
+
+
+def _cusum_peak(u: np.ndarray) -> tuple[int, float]:
+    S = np.cumsum(u - u.mean(axis=0), axis=0)
+    norms = np.linalg.norm(S[:-1], axis=1)
+    k = int(np.argmax(norms))
+    return k, float(norms[k])
+
+
+def change_points(path, *, alpha: float = 0.01, n_permutations: int = 200,
+                  min_steps: int = 3, random_state: int = 0) -> list[int]:
+    """Indices (into ``path`` (T, 2)) where the movement direction changes, sorted."""
+    path = check_finite(path, "path")
+    if path.ndim != 2 or path.shape[1] < 2 or len(path) < 3:
+        raise ValueError(f"path must be (T >= 3, 2), got shape {path.shape}")
+    steps = np.diff(path[:, :2], axis=0)
+    length = np.linalg.norm(steps, axis=1)
+    keep = length > 1e-12
+    index = np.flatnonzero(keep)
+    u = steps[keep] / length[keep, None]
+    rng = np.random.default_rng(random_state)
+    found: list[int] = []
+    todo = [(0, len(u))]
+    while todo:
+        a, b = todo.pop()
+        if b - a < 2 * min_steps:
+            continue
+        run = u[a:b]
+        k, peak = _cusum_peak(run)
+        null = [_cusum_peak(rng.permutation(run))[1] for _ in range(n_permutations)]
+        if np.mean(np.array(null) >= peak) > alpha:
+            continue
+        cut = a + k + 1  # the first step of the new direction
+        if cut - a < min_steps or b - cut < min_steps:
+            continue
+        found.append(int(index[cut]))
+        todo += [(a, cut), (cut, b)]
+    return sorted(found)
+
+
+def add_intermediate(points, h_max: float) -> np.ndarray:
+    """``points`` (N, d) with ⌊h / h_max⌋ evenly spaced points inserted between consecutive
+    points h > h_max apart."""
+    points = check_finite(points, "points")
+    check_positive(h_max, "h_max")
+    out = [points[0]]
+    for p, q in zip(points[:-1], points[1:]):
+        extra = int(np.floor(np.linalg.norm(q - p) / h_max))
+        out += [p + (q - p) * (k / (extra + 1)) for k in range(1, extra + 1)]
+        out.append(q)
+    return np.array(out)
+
+
+def periodic_phases(n: int, start: float = 0.0) -> np.ndarray:
+    """The phases of a periodic path's n conditioning points, one every 2π/n (Section 4.2)."""
+    if int(n) != n or n < 1:
+        raise ValueError(f"n must be an integer >= 1, got {n}")
+    return start + 2 * np.pi * np.arange(int(n)) / int(n)
+
+
+__all__ = ["change_points", "add_intermediate", "periodic_phases"]

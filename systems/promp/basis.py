@@ -1,0 +1,47 @@
+"""Normalised Gaussian basis functions over the phase z ∈ [0, 1] (Paraschos et al. 2013).
+
+    b_k(z) = exp(−(z − c_k)² / (2h)),   ψ_k(z) = b_k(z) / Σ_j b_j(z),
+    c_k = k / (K − 1),   h = −1 / (8 K² ln(overlap))
+
+(the widths of movement_primitives' ProMP, overlap 0.7, so the two can be compared), and
+dψ_k/dz for velocities: ẏ = (dψ/dz)ᵀ w / d for a primitive played over d seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _raw(z: np.ndarray, n_basis: int, overlap: float) -> tuple[np.ndarray, np.ndarray]:
+    centers = np.linspace(0.0, 1.0, n_basis)
+    h = -1.0 / (8.0 * n_basis ** 2 * np.log(overlap))
+    diff = np.asarray(z, float)[:, None] - centers[None, :]
+    return np.exp(-diff ** 2 / (2.0 * h)), -diff / h
+
+
+def basis(z, n_basis: int, overlap: float = 0.7) -> np.ndarray:
+    """Ψ (T, K): row t holds ψ_k(z_t)."""
+    b, _ = _raw(np.atleast_1d(z), n_basis, overlap)
+    return b / b.sum(axis=1, keepdims=True)
+
+
+def basis_derivative(z, n_basis: int, overlap: float = 0.7) -> np.ndarray:
+    """dΨ/dz (T, K) of the normalised basis (quotient rule)."""
+    b, slope = _raw(np.atleast_1d(z), n_basis, overlap)
+    db = b * slope
+    total, dtotal = b.sum(axis=1, keepdims=True), db.sum(axis=1, keepdims=True)
+    return (db * total - b * dtotal) / total ** 2
+
+
+def block(rows: np.ndarray, n_dims: int) -> np.ndarray:
+    """The block-diagonal observation matrix (T·n, n·K) of n dimensions sharing one basis:
+    the weights are laid out dimension by dimension, w = [w_1; …; w_n], and the observation
+    rows time-major, [y_1(z_1), …, y_n(z_1), y_1(z_2), …]."""
+    T, K = rows.shape
+    out = np.zeros((T, n_dims, n_dims * K))
+    for d in range(n_dims):
+        out[:, d, d * K:(d + 1) * K] = rows
+    return out.reshape(T * n_dims, n_dims * K)
+
+
+__all__ = ["basis", "basis_derivative", "block"]

@@ -1,0 +1,64 @@
+"""The soft-arm experiments at quick size (one library shared): the library and I-SSGPR
+offline errors, the planner block, and a reduced circle run holding its inequalities."""
+
+import json
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
+from mpdrake.experiments import soft_arm_ellipse, soft_arm_library
+from mpdrake.experiments.soft_arm_common import learn_knowledge
+from mpdrake.systems.composition import task_plan
+
+
+@pytest.fixture(scope="module")
+def knowledge():
+    return learn_knowledge(quick=True)
+
+
+def test_library_and_offline_errors(knowledge, tmp_path):
+    result = soft_arm_library.run(tmp_path, quick=True, knowledge=knowledge)
+    assert result.failures() == []
+    assert len(knowledge.library.primitives) == 4 * knowledge.plan.n_lines
+    data = json.loads((tmp_path / "summary.json").read_text())
+    assert data["experiment"] == "soft-arm-library" and data["all_hold"]
+    assert (tmp_path / "fig5_library.png").exists()
+    # the inverse model maps a recorded tip back near its recorded command (independent of
+    # the fitted numbers: a held-out check against the demonstration data itself)
+    tip, ticks = knowledge.dataset()
+    err = np.abs(knowledge.ik_model.predict(knowledge.ik_state, tip[::50]) - ticks[::50])
+    assert err.mean() < 535
+
+
+def test_a_reduced_circle_run_holds_the_papers_inequalities(knowledge, tmp_path):
+    result = soft_arm_ellipse.run(tmp_path, quick=True, knowledge=knowledge)
+    print(result.summary())
+    assert result.failures() == []
+    run = result.runs[8]
+    assert run.replans > 0  # the online model replanned the coming points
+    assert np.isfinite(run.errors["direction_deg"]).all()
+    data = json.loads((tmp_path / "summary.json").read_text())
+    assert {m["holds"] for m in data["must_hold"]} == {True}
+
+
+def test_planner_block_hits_the_inverse_model_at_the_points_and_rejects_nan(knowledge):
+    _, _, lead, times, pos, vel, corner = soft_arm_ellipse.circle_points(knowledge, 4, 1)
+    task = task_plan(knowledge.library, times, pos, vel, corner, corner, lead=lead)
+    world = build_soft_arm_planner(knowledge.description, knowledge.library, task,
+                                   knowledge.ik_model, knowledge.ik_state, learn_online=False,
+                                   tracker_noise=0.0)
+    t, tip, commands, planned, state = world.run(until=times[2] + 0.05)
+    expected = knowledge.ik_model.predict(knowledge.ik_state, pos[:2])
+    at = np.array([[np.interp(ti, t, commands[:, k]) for k in range(6)] for ti in times[:2]])
+    # one command period (1/80 s) of slack: the command is sampled, not continuous
+    assert np.abs(at - expected).max() < 250
+    np.testing.assert_allclose(np.array([np.interp(times[0], t, planned[:, k])
+                                         for k in range(2)]), pos[0, :2], atol=2e-3)
+    assert state.replans == 0
+    sim = Simulator(world.diagram)  # a tracker reading NaN reaches the planner's input
+    tracker_context = world.arm.tracker.GetMyMutableContextFromRoot(sim.get_mutable_context())
+    tracker_context.SetDiscreteState(np.r_[np.nan, 0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="tip_position"):
+        sim.AdvanceTo(0.01)
