@@ -3,9 +3,9 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 ``summary.json`` beside its figures (``experiments.summary``). The CLI runs them as
 ``mpdrake reproduce NAME``."""
 
-from . import (cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle, cmp_learning_gain,
-               cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo, soft_arm_ellipse,
-               soft_arm_library)
+from . import (agilus_teleop, cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle,
+               cmp_learning_gain, cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo,
+               soft_arm_ellipse, soft_arm_library)
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -41,4 +41,7 @@ EXPERIMENTS = {
     soft_arm_ellipse.NAME: (soft_arm_ellipse.run,
                             "Oikonomou et al. 2023 Fig. 10 / Table 1: ProMP composition tracing "
                             "an 8 cm circle with 4, 8, 12 conditioning points"),
+    agilus_teleop.NAME: (agilus_teleop.run,
+                         "Dexterous Manipulation thesis Figs. 12-13: the KR AGILUS under the "
+                         "relative PD of Algorithm 1, delay test and tracker teleoperation"),
 }

@@ -39,13 +39,18 @@ SCHEMA_VERSION = 1
 
 @dataclass(frozen=True)
 class Paper:
+    """A cited work; ``authors`` "" and ``year`` None where they are not established (the
+    work is then cited by its title)."""
+
     authors: str
-    year: int
+    year: int | None
     title: str
     venue: str
 
     def cite(self) -> str:
         """'Deniša et al. 2016' (or 'Gams, Ude, Morimoto 2015'-style for two authors)."""
+        if not self.authors:
+            return f"the {self.venue} \"{self.title}\""
         names = [a.split()[-1] for a in self.authors.split(", ")]
         return f"{names[0]} et al. {self.year}" if len(names) > 2 else \
             f"{' and '.join(names)} {self.year}"
@@ -57,6 +62,8 @@ GAMS_2015 = Paper("A. Gams, A. Ude, J. Morimoto", 2015,
 DENISA_2016 = Paper("M. Deniša, A. Gams, A. Ude, T. Petrič", 2016,
                     "Learning Compliant Movement Primitives Through Demonstration and "
                     "Statistical Generalization", "IEEE/ASME Transactions on Mechatronics")
+# The thesis' author, university and year are not established (REFERENCES.md).
+DEXTEROUS_THESIS = Paper("", None, "Dexterous Manipulation with a Robotic Hand", "M.Sc. thesis")
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,8 @@ one thing; every public name is re-exported here:
 * ``handle_table``: the height-adjustable table with a crank handle of the periodic CMP
   experiment (``HandleTableDescription``, ``add_handle_table``, ``grip_handle``, the crank's
   friction ``CrankLoad`` and the camera's height estimate ``MeasuredHeight``);
+* ``agilus``: the KUKA KR 6 R900 sixx (KR AGILUS) 6-DOF arm, position-controlled
+  (``AgilusDescription``, ``make_agilus_plant``, ``add_agilus``);
 * ``humanoid``: the dual-arm humanoid upper body holding a box on two bushings
   (``HumanoidDescription``, ``make_dual_arm_plant``, ``arm_model_plant``, ``HOME``) and the
   hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``);
@@ -41,9 +43,10 @@ Example::
 
 from __future__ import annotations
 
-from . import (cmp_platform, cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package,
-               soft_arm)
-from .cmp_scene import *  # noqa: F403  (each module's __all__ lists its public names)
+from . import (agilus, cmp_platform, cmp_scene, dynamics_errors, handle_table, humanoid, lwr4,
+               package, soft_arm)
+from .agilus import *  # noqa: F403  (each module's __all__ lists its public names)
+from .cmp_scene import *  # noqa: F403
 from .cmp_platform import *  # noqa: F403
 from .dynamics_errors import *  # noqa: F403
 from .handle_table import *  # noqa: F403
@@ -54,4 +57,4 @@ from .soft_arm import *  # noqa: F403
 
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
-           *humanoid.__all__, *cmp_platform.__all__, *soft_arm.__all__]
+           *humanoid.__all__, *cmp_platform.__all__, *soft_arm.__all__, *agilus.__all__]

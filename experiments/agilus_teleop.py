@@ -1,0 +1,236 @@
+"""The Dexterous Manipulation thesis, Sec. 3.5 (Figs. 12-13): the KR AGILUS under Algorithm 1.
+
+**Delay test (Fig. 12).** The same reference on all six joints, about home, in joint mode:
+a sine of increasing amplitude (0 → 20° at 0.5 Hz) and one of increasing frequency
+(10°, 0.1 → 1 Hz), 20 s each (the thesis gives no numbers: these are ours). The thesis
+reports "about 120 ms of delay" and plots the error against the reference with and without a
+120 ms shift. We report the error both ways, the lag that minimises it and the lag the gains
+predict, h (1 − K_d)/K_p = 133 ms at RSI's 4 ms cycle.
+
+**Teleoperation (Fig. 13).** A simulated demonstrator (plainly: no person) moves the hand
+marker through a path of minimum-jerk strokes between via points (±10 cm, ±15° of wrist
+rotation, about 1.5 s a stroke, the speed of a calm reach) with a 9 Hz, 0.3 mm physiological
+tremor; the tracker streams both markers at 120 Hz with 0.2 mm and 0.1° of noise; Cartesian
+mode with the exponential filter. We report the position and orientation errors, raw and
+after the best lag, the lag, and the fastest joint against its limit (a KUKA controller halts
+on a velocity-limit error).
+
+Must hold (thresholds set before the runs): the joint loop's lag within 120 ± 40 ms; the
+120 ms-shifted error at most half the raw error for both references (the delay explains most
+of the error, as Fig. 12 shows); in teleoperation every joint below its speed limit and the
+position error after the lag under a quarter of the raw error.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from mpdrake.diagrams.agilus import build_agilus_rsi, home_flange_pose
+from mpdrake.models.agilus import AgilusDescription, make_agilus_plant
+from mpdrake.systems.tracker_teleop.controller import RSI_CYCLE
+from mpdrake.systems.tracker_teleop.mapping import CAMERA_TO_ROBOT
+from mpdrake.systems.tracker_teleop.relative_pd import CARTESIAN_GAINS, JOINT_GAINS
+from mpdrake.systems.tracker_teleop.tracker import MarkerMotion, OpticalTracker, TrackerTarget
+
+from . import summary as report
+
+NAME = "agilus-teleop"
+THESIS_DELAY = 0.120  # s, "the system has about 120ms of delay"
+LAG_TOLERANCE, SHIFTED_MAX, TELEOP_RESIDUAL_MAX = 0.040, 0.5, 0.25
+DURATION, QUICK_DURATION = 20.0, 6.0
+
+
+def references(duration: float) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The two joint references of the delay test, (t, offset from home in rad)."""
+    t = np.arange(0.0, duration + 1e-9, 1e-3)
+    growing = np.radians(20.0) * (t / duration) * np.sin(2 * np.pi * 0.5 * t)
+    f0, f1 = 0.1, 1.0
+    chirp = np.radians(10.0) * np.sin(2 * np.pi * (f0 * t + (f1 - f0) * t ** 2 / (2 * duration)))
+    return {"amplitude": (t, growing), "frequency": (t, chirp)}
+
+
+def best_lag(reference: np.ndarray, actual: np.ndarray, step: float,
+             longest: float = 0.5) -> tuple[float, float]:
+    """The shift of ``reference`` (in whole samples of ``step`` s, up to ``longest``) that
+    minimises the RMS of reference(t − shift) − actual(t), and that RMS."""
+    best = (0.0, np.inf)
+    for k in range(int(longest / step) + 1):
+        e = reference[: len(reference) - k] - actual[k:]
+        rms = float(np.sqrt(np.mean(e ** 2)))
+        if rms < best[1]:
+            best = (k * step, rms)
+    return best
+
+
+def shifted_rms(reference: np.ndarray, actual: np.ndarray, step: float, shift: float) -> float:
+    k = int(round(shift / step))
+    return float(np.sqrt(np.mean((reference[: len(reference) - k] - actual[k:]) ** 2)))
+
+
+def run_delay_test(duration: float, description: AgilusDescription = AgilusDescription()
+                   ) -> dict[str, dict]:
+    out = {}
+    for name, (t, offset) in references(duration).items():
+        builder = DiagramBuilder()
+        ref = description.home[:, None] + offset[None, :]
+        source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, ref)))
+        rsi = build_agilus_rsi(source.get_output_port(), builder=builder, mode="joint",
+                               description=description)
+        traces = rsi.run(duration)
+        goal, measured = traces["goal"], traces["measured"]
+        lag, lag_rms = best_lag(goal, measured, RSI_CYCLE)
+        out[name] = {"traces": traces, "lag_s": lag, "rms_rad": float(np.sqrt(np.mean(
+            (goal - measured) ** 2))), "shifted_rms_rad": shifted_rms(goal, measured,
+                                                                      RSI_CYCLE, THESIS_DELAY),
+                     "best_shift_rms_rad": lag_rms}
+    return out
+
+
+def demonstrator_motion(duration: float, random_state: int = 0) -> MarkerMotion:
+    """The simulated demonstrator: minimum-jerk strokes between random via points (robot
+    frame: ±10 cm in y and z, ±5 cm in x; ±15° about each axis), 1.5 s a stroke, plus a 9 Hz
+    tremor of 0.3 mm; expressed in the camera's frame for the tracker."""
+    rng = np.random.default_rng(random_state)
+    strokes = int(np.ceil(duration / 1.5)) + 1
+    via = np.vstack([np.zeros(6), rng.uniform(-1, 1, (strokes, 6)) *
+                     [0.05, 0.10, 0.10, *np.radians([15, 15, 15])]])
+    via[1] *= 0.5  # the first stroke gentle, as a person starts
+    R_cr = CAMERA_TO_ROBOT.T
+
+    def at(t: float) -> np.ndarray:
+        k = min(int(t // 1.5), strokes - 1)
+        s = np.clip(t / 1.5 - k, 0.0, 1.0)
+        blend = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+        return via[k] + blend * (via[k + 1] - via[k])
+
+    def displacement(t: float) -> np.ndarray:
+        tremor = 3e-4 * np.sin(2 * np.pi * 9.0 * t) * np.array([0.3, 1.0, 0.6])
+        return R_cr @ (at(t)[:3] + tremor)
+
+    # E_target = R E (the thesis' mapping) is exact for a rotation vector mapped by R
+    return MarkerMotion(displacement, lambda t: R_cr @ at(t)[3:])
+
+
+def run_teleop(duration: float, description: AgilusDescription = AgilusDescription(),
+               random_state: int = 0) -> dict:
+    builder = DiagramBuilder()
+    tracker = builder.AddSystem(OpticalTracker(demonstrator_motion(duration, random_state),
+                                               random_state=random_state,
+                                               rotation_noise=np.radians(0.1)))
+    robot = make_agilus_plant(description)
+    target = builder.AddSystem(TrackerTarget(home_flange_pose(robot).translation()))
+    builder.Connect(tracker.markers_output, target.markers_input)
+    rsi = build_agilus_rsi(target.goal_output, builder=builder, mode="cartesian",
+                           description=description)
+    traces = rsi.run(duration)
+    goal, measured = traces["goal"], traces["measured"]
+    lag, residual = best_lag(goal[:, :3], measured[:, :3], RSI_CYCLE, longest=1.0)
+    raw = float(np.sqrt(np.mean(np.sum((goal[:, :3] - measured[:, :3]) ** 2, axis=1))))
+    angle_raw = float(np.sqrt(np.mean(np.sum((goal[:, 3:] - measured[:, 3:]) ** 2, axis=1))))
+    _, angle_residual = best_lag(goal[:, 3:], measured[:, 3:], RSI_CYCLE, longest=1.0)
+    speed = np.abs(traces["state"][:, 6:]).max(axis=0)
+    return {"traces": traces, "lag_s": lag, "speed_fraction": speed / description.velocity_limits, "position_rms_m": raw,
+            "position_rms_after_lag_m": float(residual * np.sqrt(3)),
+            "angle_rms_rad": angle_raw, "angle_rms_after_lag_rad": float(angle_residual *
+                                                                        np.sqrt(3))}
+
+
+# The KUKA home (0, -90°, 90°, 0, 0, 0) holds A4 and A6 on one line: a wrist singularity,
+# where the robot's IK sticks (Drake's differential IK reports "stuck" within 16 ms). The thesis
+# starts the arm "similar to the demonstrator's" to keep away from singular poses without
+# giving the values; ours bends the wrist (A5) by 30°.
+TELEOP_HOME_DEG = (0.0, -90.0, 90.0, 0.0, 30.0, 0.0)
+
+
+@dataclass
+class AgilusTeleopResult(report.Reported):
+    delay: dict
+    teleop: dict
+    settings: dict = field(default_factory=dict)
+    files: dict = field(default_factory=dict)
+    wall: float = 0.0
+    paper = report.DEXTEROUS_THESIS
+    figure = "Sec. 3.5, Figs. 12-13"
+
+    def headline(self) -> list[report.Headline]:
+        out = [report.Headline("predicted lag of the joint loop, h (1 - K_d) / K_p",
+                               1e3 * float(JOINT_GAINS.predicted_lag(RSI_CYCLE).mean()),
+                               1e3 * THESIS_DELAY, "ms", "thesis: about 120 ms measured")]
+        for name, d in self.delay.items():
+            out += [report.Headline(f"measured lag, increasing-{name} sine", 1e3 * d["lag_s"],
+                                    1e3 * THESIS_DELAY, "ms"),
+                    report.Headline(f"RMS joint error, increasing-{name} sine",
+                                    np.degrees(d["rms_rad"]), None, "deg"),
+                    report.Headline(f"RMS joint error after the 120 ms shift, increasing-{name}"
+                                    " sine", np.degrees(d["shifted_rms_rad"]), None, "deg")]
+        t = self.teleop
+        out += [report.Headline("teleoperation lag (Cartesian, filtered)", 1e3 * t["lag_s"],
+                                None, "ms"),
+                report.Headline("teleoperation RMS position error", 1e3 * t["position_rms_m"],
+                                None, "mm"),
+                report.Headline("teleoperation RMS position error after the lag",
+                                1e3 * t["position_rms_after_lag_m"], None, "mm"),
+                report.Headline("teleoperation RMS orientation error",
+                                np.degrees(t["angle_rms_rad"]), None, "deg"),
+                report.Headline("fastest joint, fraction of its limit",
+                                float(np.max(t["speed_fraction"])), None, "1")]
+        return out
+
+    def must_hold(self) -> list[report.MustHold]:
+        lags = [d["lag_s"] for d in self.delay.values()]
+        worst = max(abs(lag - THESIS_DELAY) for lag in lags)
+        out = [report.MustHold("the joint loop's lag is about 120 ms (worst |lag - 120 ms| of "
+                               "the two references <= 40 ms)", 1e3 * worst,
+                               1e3 * LAG_TOLERANCE, "<=")]
+        for name, d in self.delay.items():
+            out.append(report.MustHold(
+                f"increasing-{name} sine: the 120 ms-shifted error is at most half the raw "
+                "error", d["shifted_rms_rad"] / d["rms_rad"], SHIFTED_MAX, "<="))
+        t = self.teleop
+        out += [report.MustHold("teleoperation: every joint below its speed limit (fastest / "
+                                "limit)", float(np.max(t["speed_fraction"])), 1.0, "<"),
+                report.MustHold("teleoperation: the position error after the lag is under a "
+                                "quarter of the raw error", t["position_rms_after_lag_m"] /
+                                t["position_rms_m"], TELEOP_RESIDUAL_MAX, "<")]
+        return out
+
+    def summary(self) -> str:
+        lines = [f"{h.name}: {h.value:.3g} {h.unit}" + (f" (thesis {h.paper:g})" if h.paper
+                                                       is not None else "")
+                 for h in self.headline()]
+        return "\n".join(lines + [m.line() for m in self.must_hold()])
+
+
+def run(out_dir: str | Path = "out/agilus-teleop", *, quick: bool = False,
+        random_state: int = 0) -> AgilusTeleopResult:
+    """The delay test (both references, ``DURATION`` s each; quick: ``QUICK_DURATION``) and
+    a teleoperated path of the same length."""
+    from .agilus_plots import plot_delay_test, plot_teleop
+    start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    duration = QUICK_DURATION if quick else DURATION
+    delay = run_delay_test(duration)
+    teleop = run_teleop(duration, AgilusDescription(home=np.radians(TELEOP_HOME_DEG)),
+                        random_state)
+    result = AgilusTeleopResult(delay, teleop, settings={
+        "duration_s": duration, "rsi_cycle_s": RSI_CYCLE, "plant_time_step_s": 1e-3,
+        "joint_gains": {"kp": JOINT_GAINS.kp, "kd": JOINT_GAINS.kd},
+        "cartesian_gains": {"kp": CARTESIAN_GAINS.kp, "kd": CARTESIAN_GAINS.kd,
+                            "filter": [0.7, 0.3]},
+        "servo_bandwidth_hz": AgilusDescription().servo_bandwidth_hz,
+        "teleop_home_deg": TELEOP_HOME_DEG, "tracker_rate_hz": 120.0,
+        "tracker_noise": {"position_m": 2e-4, "rotation_deg": 0.1},
+        "random_state": random_state})
+    result.files["fig12"] = plot_delay_test(out / "fig12_delay_test.png", delay)
+    result.files["fig13"] = plot_teleop(out / "fig13_teleop.png", teleop)
+    result.wall = time.perf_counter() - start
+    result.files["summary"] = report.write(out, NAME, result, quick=quick)
+    return result

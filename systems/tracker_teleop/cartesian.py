@@ -1,0 +1,54 @@
+"""The Cartesian side of the arm for Algorithm 1's Cartesian mode: the flange's state in the
+target's terms (``FlangeState``) and the commanded pose for the robot's own inverse
+kinematics (``CommandPose``, into Drake's ``DifferentialInverseKinematicsIntegrator``, which
+stands in for the KUKA controller's)."""
+
+from __future__ import annotations
+
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Frame
+from pydrake.systems.framework import LeafSystem
+
+from ..common.validation import check_finite
+from .mapping import pose_state
+
+
+class FlangeState(LeafSystem):
+    """Input ``body_poses`` (``plant.get_body_poses_output_port()``); output ``measured`` (6):
+    the flange's position and the ZYX angles of its rotation since ``R_WF_start``
+    (``mapping.pose_state``), what KUKA's RSI reports as the Cartesian actual position."""
+
+    def __init__(self, plant: MultibodyPlant, flange: Frame, R_WF_start: RotationMatrix) -> None:
+        super().__init__()
+        body = flange.body()
+        self._body_index = int(body.index())
+        self._X_BF = flange.GetFixedPoseInBodyFrame()
+        self._R_start = R_WF_start.matrix().copy()
+        self.body_poses_input = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate())
+        self.measured_output = self.DeclareVectorOutputPort(
+            "measured", 6, self._calc, prerequisites_of_calc={self.body_poses_input.ticket()})
+
+    def _calc(self, context, out) -> None:
+        X = self.body_poses_input.Eval(context)[self._body_index] @ self._X_BF
+        out.SetFromVector(pose_state(X.translation(), X.rotation().matrix(), self._R_start))
+
+
+class CommandPose(LeafSystem):
+    """Input ``command`` (6: flange position; ZYX angles of the rotation since the start);
+    output ``pose`` (RigidTransform X_WF): the commanded flange pose."""
+
+    def __init__(self, R_WF_start: RotationMatrix) -> None:
+        super().__init__()
+        self._R_start = R_WF_start
+        self.command_input = self.DeclareVectorInputPort("command", 6)
+        self.pose_output = self.DeclareAbstractOutputPort(
+            "pose", lambda: AbstractValue.Make(RigidTransform()), self._calc,
+            prerequisites_of_calc={self.command_input.ticket()})
+
+    def _calc(self, context, out) -> None:
+        c = check_finite(self.command_input.Eval(context), "CommandPose input 'command'")
+        R = RotationMatrix(RollPitchYaw(c[3:])) @ self._R_start
+        out.set_value(RigidTransform(R, c[:3]))

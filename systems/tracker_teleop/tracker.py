@@ -1,0 +1,132 @@
+"""The optical tracker's side of the teleoperation (the Dexterous Manipulation thesis,
+Secs. 3.2-3.3): a simulated demonstrator's hand, the tracker stand-in that streams the two
+markers, and ``TrackerTarget``, which turns them into the arm's Cartesian goal."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from ..common.validation import check_finite, check_positive
+from .mapping import CAMERA_TO_ROBOT, MarkerOffsets, multiply
+
+#: [Q_b (w, x, y, z), P_b, Q_h (w, x, y, z), P_h]: the markers as the tracker streams them.
+MARKERS_SIZE = 14
+
+
+def axis_angle_quaternion(rotation_vector) -> np.ndarray:
+    """The unit quaternion [w, x, y, z] of a rotation vector (axis × angle)."""
+    v = np.asarray(rotation_vector, float)
+    angle = np.linalg.norm(v)
+    if angle < 1e-12:
+        return np.array([1.0, *(v / 2)]) / np.sqrt(1 + angle ** 2 / 4)
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * v / angle])
+
+
+@dataclass(frozen=True)
+class MarkerMotion:
+    """What the markers do, in the camera's frame: the base marker fixed at
+    ``base_position`` (identity rotation); the hand marker at ``hand_start`` plus
+    ``displacement(t)`` (m, 3), rotated by ``rotation(t)`` (a rotation vector, rad, 3)
+    from ``hand_rotation0``. The functions are the demonstrator's (simulated) motion."""
+
+    displacement: Callable[[float], np.ndarray]
+    rotation: Callable[[float], np.ndarray]
+    base_position: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    hand_start: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.2, 1.2]))
+    hand_rotation0: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
+
+    def frame(self, t: float) -> np.ndarray:
+        """The noise-free markers (14) at time t."""
+        q_h = multiply(axis_angle_quaternion(self.rotation(t)), self.hand_rotation0)
+        return np.concatenate([[1.0, 0.0, 0.0, 0.0], self.base_position, q_h,
+                               self.hand_start + np.asarray(self.displacement(t), float)])
+
+
+class OpticalTracker(LeafSystem):
+    """The motion-capture stand-in: output ``markers`` (14) holds the latest frame, updated
+    at ``rate`` Hz, with white noise of σ ``position_noise`` (m) on each marker position and
+    a rotation of σ ``rotation_noise`` (rad) per axis on each marker orientation. The noise of
+    frame k is drawn from ``numpy.random.default_rng([random_state, k])``, so a run is
+    reproducible and the block holds no generator (cloned contexts and Monte Carlo runs stay
+    independent of call order)."""
+
+    def __init__(self, motion: MarkerMotion, *, rate: float = 120.0,
+                 position_noise: float = 2e-4, rotation_noise: float = 2e-3,
+                 random_state: int = 0) -> None:
+        super().__init__()
+        self.motion, self.rate = motion, check_positive(rate, "rate")
+        self.position_noise = float(position_noise)
+        self.rotation_noise = float(rotation_noise)
+        if self.position_noise < 0 or self.rotation_noise < 0:
+            raise ValueError("noise levels must be >= 0")
+        self.random_state = int(random_state)
+        group = self.DeclareDiscreteState(self.frame(0))
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / self.rate, 0.0, self._update)
+        self.markers_output = self.DeclareStateOutputPort("markers", group)
+
+    def frame(self, k: int) -> np.ndarray:
+        """Frame k (at t = k / rate) as streamed, noise included."""
+        markers = self.motion.frame(k / self.rate)
+        rng = np.random.default_rng([self.random_state, int(k)])
+        for q, p in ((slice(0, 4), slice(4, 7)), (slice(7, 11), slice(11, 14))):
+            markers[p] += self.position_noise * rng.standard_normal(3)
+            markers[q] = multiply(axis_angle_quaternion(
+                self.rotation_noise * rng.standard_normal(3)), markers[q])
+        return markers
+
+    def _update(self, context, discrete_state) -> None:
+        # the update at t = k / rate holds frame k until the next one (frame numbers from the
+        # time, so the stream does not depend on the simulator's steps)
+        discrete_state.set_value(0, self.frame(int(round(context.get_time() * self.rate))))
+
+
+class TrackerTarget(LeafSystem):
+    """Input ``markers`` (14); output ``goal`` (6): the arm's Cartesian goal
+    [home_position + R P_target; R E_target] (``mapping``), the flange's home position plus
+    the hand's motion since t0 and the ZYX angles of its rotation since t0, in the robot's
+    frame. The offsets of t0 are captured from the markers at the simulation's
+    initialisation and kept in the Context (``recapture`` takes them again)."""
+
+    def __init__(self, home_position, *, camera_to_robot: np.ndarray = CAMERA_TO_ROBOT) -> None:
+        super().__init__()
+        self.home_position = check_finite(home_position, "home_position", (3,))
+        R = check_finite(camera_to_robot, "camera_to_robot", (3, 3))
+        if not np.allclose(R @ R.T, np.eye(3), atol=1e-9):
+            raise ValueError("camera_to_robot must be a rotation matrix")
+        self.camera_to_robot = R
+        self.markers_input = self.DeclareVectorInputPort("markers", MARKERS_SIZE)
+        self._offsets = self.DeclareDiscreteState(np.concatenate([np.zeros(3), [1, 0, 0, 0]]))
+        self.DeclareInitializationDiscreteUpdateEvent(self._capture)
+        self.goal_output = self.DeclareVectorOutputPort(
+            "goal", 6, self._calc_goal,
+            prerequisites_of_calc={self.markers_input.ticket(), self.xd_ticket()})
+
+    def recapture(self, context) -> None:
+        """Take the offsets from the markers now (a new t0)."""
+        offsets = self._offsets_from(self._markers(context))
+        context.SetDiscreteState(self._offsets,
+                                 np.concatenate([offsets.position, offsets.rotation]))
+
+    def _markers(self, context) -> np.ndarray:
+        return check_finite(self.markers_input.Eval(context), "TrackerTarget input 'markers'")
+
+    @staticmethod
+    def _offsets_from(m: np.ndarray) -> MarkerOffsets:
+        return MarkerOffsets.capture(m[4:7], m[0:4], m[11:14], m[7:11])
+
+    def _capture(self, context, discrete_state) -> None:
+        offsets = self._offsets_from(self._markers(context))
+        discrete_state.set_value(self._offsets,
+                                 np.concatenate([offsets.position, offsets.rotation]))
+
+    def _calc_goal(self, context, out) -> None:
+        m = self._markers(context)
+        stored = context.get_discrete_state(self._offsets).get_value()
+        offsets = MarkerOffsets(stored[:3], stored[3:])
+        target = offsets.target(m[4:7], m[0:4], m[11:14], m[7:11], self.camera_to_robot)
+        target[:3] += self.home_position
+        out.SetFromVector(target)
