@@ -35,6 +35,7 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_handle.py $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bench_sweep.py $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bench_dual_arm.py $(BENCH_ARGS)
+	$(BIN)/python benchmarks/bench_hand.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -77,3 +77,50 @@ def add_joint_friction(builder: DiagramBuilder, plant: MultibodyPlant, friction:
         builder.Connect(total.get_output_port(),
                         plant.get_applied_generalized_force_input_port())
     return total
+
+
+def add_piecewise_friction(builder: DiagramBuilder, plant: MultibodyPlant, friction,
+                           B: np.ndarray, *, connect: bool = True) -> MatrixGain:
+    """The hand's truth friction: eq (1) of the thesis "Dexterous Manipulation with a Robotic
+    Hand" per motor, ``friction`` a ``mpdrake.systems.friction.PiecewiseFriction`` (its
+    ``torque``: offsets ramped over |θ̇| < band, the truth plant's stiction band), acting
+    as −B T_fr(Bᵀ v) on the plant (B: nv × n, motor torques onto their joints).
+
+    Only gains and saturations (no Python per step):
+
+        T_fr = sat(λ1/band · θ̇, 0, λ1) + sat(λ3/band · θ̇, −λ3, 0)
+               + λ2 max(θ̇, 0) + λ4 min(θ̇, 0),      θ̇ = Bᵀ v.
+
+    Returns the generalized-force gain (output nv); with ``connect`` it feeds
+    ``applied_generalized_force``, otherwise the caller sums it with other forces first.
+    The summed motor-side T_fr is the output of the system named ``friction_torque``."""
+    nq, nv = plant.num_positions(), plant.num_velocities()
+    B = np.asarray(B, dtype=float)
+    if B.shape != (nv, friction.num_joints):
+        raise ValueError(f"B must be {nv} x {friction.num_joints}, got {B.shape}")
+    select = np.hstack([np.zeros((B.shape[1], nq)), B.T])   # state [q, v] → θ̇ of the motors
+    l1, l2, l3, l4 = friction.arrays()
+    big = np.full(friction.num_joints, 1e9)
+    total = builder.AddNamedSystem("friction_torque", Adder(4, friction.num_joints))
+
+    def chain(name, gain, low, high, post=None, port=0):
+        g = builder.AddNamedSystem(f"friction_{name}_gain", MatrixGain(gain))
+        s = builder.AddNamedSystem(f"friction_{name}", Saturation(low, high))
+        builder.Connect(plant.get_state_output_port(), g.get_input_port())
+        builder.Connect(g.get_output_port(), s.get_input_port())
+        last = s
+        if post is not None:
+            last = builder.AddNamedSystem(f"friction_{name}_viscous", MatrixGain(np.diag(post)))
+            builder.Connect(s.get_output_port(), last.get_input_port())
+        builder.Connect(last.get_output_port(), total.get_input_port(port))
+
+    chain("offset_positive", np.diag(l1 / friction.band) @ select, 0 * l1, l1, port=0)
+    chain("offset_negative", np.diag(l3 / friction.band) @ select, -l3, 0 * l3, port=1)
+    chain("speed_positive", select, 0 * big, big, post=l2, port=2)
+    chain("speed_negative", select, -big, 0 * big, post=l4, port=3)
+    generalized = builder.AddNamedSystem("friction", MatrixGain(-B))
+    builder.Connect(total.get_output_port(), generalized.get_input_port())
+    if connect:
+        builder.Connect(generalized.get_output_port(),
+                        plant.get_applied_generalized_force_input_port())
+    return generalized

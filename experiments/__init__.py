@@ -5,6 +5,7 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 
 from . import (cmp_collision, cmp_generalise, cmp_handle, cmp_learning_gain, cmp_table1,
                dp_tempo, dual_arm_ilc, dual_arm_tempo)
+from . import hand_contact, hand_force_estimate, hand_grasp
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -31,4 +32,12 @@ EXPERIMENTS = {
     cmp_handle.NAME: (cmp_handle.run, "Deniša et al. 2016 Figs. 8-10: periodic CMPs turning "
                                       "a table's crank, generalised over height and frequency, "
                                       "recomputed online"),
+    hand_force_estimate.NAME: (hand_force_estimate.run,
+                               "thesis 'Dexterous Manipulation with a Robotic Hand' Figs. 2b, "
+                               "6: compensation check and sensorless fingertip force"),
+    hand_contact.NAME: (hand_contact.run, "thesis 'Dexterous Manipulation with a Robotic Hand' "
+                                          "Figs. 8-9: unexpected contact, PD vs admittance"),
+    hand_grasp.NAME: (hand_grasp.run, "thesis 'Dexterous Manipulation with a Robotic Hand' "
+                                      "Fig. 5: soft and stiff admittance grasps of a ball "
+                                      "and a box held against gravity"),
 }

@@ -17,6 +17,9 @@ one thing; every public name is re-exported here:
 * ``handle_table``: the height-adjustable table with a crank handle of the periodic CMP
   experiment (``HandleTableDescription``, ``add_handle_table``, ``grip_handle``, the crank's
   friction ``CrankLoad`` and the camera's height estimate ``MeasuredHeight``);
+* ``gifu_hand``: the 16-DOF, 20-joint hand in the layout of the Gifu Hand III
+  (``HandDescription``, ``make_hand_plant``, ``hand_model_plant``, ``coupling_matrices``,
+  the joint names ``ACTUATED``, ``JOINTS``, ``COUPLED``, ``FINGERS`` and the objects);
 * ``humanoid``: the dual-arm humanoid upper body holding a box on two bushings
   (``HumanoidDescription``, ``make_dual_arm_plant``, ``arm_model_plant``, ``HOME``) and the
   hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``).
@@ -37,9 +40,10 @@ Example::
 
 from __future__ import annotations
 
-from . import cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package
+from . import cmp_scene, dynamics_errors, gifu_hand, handle_table, humanoid, lwr4, package
 from .cmp_scene import *  # noqa: F403  (each module's __all__ lists its public names)
 from .dynamics_errors import *  # noqa: F403
+from .gifu_hand import *  # noqa: F403
 from .handle_table import *  # noqa: F403
 from .humanoid import *  # noqa: F403
 from .lwr4 import *  # noqa: F403
@@ -47,4 +51,5 @@ from .package import *  # noqa: F403
 
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
-           *humanoid.__all__]
+           *humanoid.__all__,
+           *gifu_hand.__all__]

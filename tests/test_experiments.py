@@ -191,7 +191,9 @@ def test_every_experiment_is_listed_with_its_paper(capsys):
     listing = capsys.readouterr().out
     for name, (_, description) in EXPERIMENTS.items():
         assert name in listing
-        assert "et al. 20" in description and "seed" not in description.lower()
+        # Papers by authors and year; the thesis, whose author is not established, by title.
+        assert ("et al. 20" in description or "thesis '" in description) \
+            and "seed" not in description.lower()
 
 
 # ---------------------------------------------------------------- summary.json and the CLI

@@ -174,3 +174,24 @@ def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
               "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested
+
+
+def test_hand_sensorless_grasp(run_notebook):
+    nb = run_notebook("hand_sensorless_grasp.ipynb")
+    text = printed(nb)
+    assert "joints: 20  motors: 16" in text
+    # Ramps identify eq (1): offsets within 0.006 N·m (model errors bias gravity compensation).
+    assert 0 <= number_after(text, "max offset error [N·m]:") < 0.006
+    # The block-built loop: the observer fed with T_i = applied - compensation, near zero.
+    assert "observed_torque.sum → dob.torque" in text
+    assert "compensation.compensation → command.u1" in text
+    assert 0 <= number_after(text, "compensated DoB output RMS without contact [N·m]:") < 0.01
+    # Thesis Fig. 6: r = 0.940 / 0.905; here at least 0.94 for both.
+    assert number_after(text, "Pearson r index:") >= 0.94
+    assert number_after(text, "Pearson r little:") >= 0.94
+    # Thesis Figs. 8-9: 3-5x less current with the admittance loop.
+    assert min(numbers_after(text, "PD / admittance steady torque:")) >= 3.0
+    # Fig. 5: both grasps hold the ball; the stiff admittance squeezes harder.
+    assert number_after(text, "stiff / soft grip torque:") > 1.2
+    assert "FAILS" not in text
+    assert images(nb) >= 5

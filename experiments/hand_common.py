@@ -1,0 +1,95 @@
+"""What the hand experiments share: the thesis' reference, the closing motion and the placing of
+an object so that the fingers meet it at a chosen time."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpdrake.models.gifu_hand import ACTUATED, FINGERS, HandDescription, hand_model_plant
+
+from . import summary as report
+
+
+@dataclass(frozen=True)
+class _Thesis(report.Paper):
+    def cite(self) -> str:
+        """Author and year are not established (REFERENCES.md): cite by title."""
+        return f"thesis \"{self.title}\""
+
+
+THESIS = _Thesis("author not established", 2017, "Dexterous Manipulation with a Robotic Hand",
+                 "M.Sc. thesis (2017 or later)")
+
+
+def closing_targets(flexion: float = np.radians(70.0), fingers=FINGERS[1:]):
+    """Motor angles (start, end): the fingers' j2 and j3 from 0 to ``flexion``, abduction
+    and thumb at 0."""
+    start, end = np.zeros(len(ACTUATED)), np.zeros(len(ACTUATED))
+    for i, name in enumerate(ACTUATED):
+        finger, joint = name.split("_")
+        if finger in fingers and joint in ("j2", "j3"):
+            end[i] = flexion
+    return start, end
+
+
+def _lowest_point(plant, context, finger: str, radius: float) -> np.ndarray:
+    """The finger's lowest surface point (world), over its joints and its tip."""
+    frames = [plant.GetFrameByName(f"{finger}_link{i}") for i in (2, 3, 4)] + \
+        [plant.GetFrameByName(f"{finger}_link4_end")]
+    points = np.array([f.CalcPoseInWorld(context).translation() for f in frames])
+    low = points[np.argmin(points[:, 2])].copy()
+    low[2] -= radius
+    return low
+
+
+def blocks_below_fingers(description: HandDescription, start, end, duration: float,
+                         contact_time: float, fingers=FINGERS[1:],
+                         size=(0.10, 0.018, 0.04)) -> list[tuple[tuple, tuple]]:
+    """(size, centre) of one rigid block under each of ``fingers`` (a stepped object: the
+    fingers differ in length), its top face where the finger's lowest point is at
+    ``contact_time`` of the minimum-jerk closing from ``start`` to ``end`` over
+    ``duration`` (the nominal kinematics; the palm faces down), so all fingers meet the
+    object at that time."""
+    model = hand_model_plant(description, mass_error=0.0)
+    context = model.plant.CreateDefaultContext()
+    s = contact_time / duration
+    shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+    theta = np.asarray(start) + (np.asarray(end) - np.asarray(start)) * shape
+    model.plant.SetPositions(context, model.S @ theta)
+    x0 = description.palm_position[0] + description.palm_length / 2 + 0.005
+    blocks = []
+    for finger in fingers:
+        low = _lowest_point(model.plant, context, finger, description.link_radius)
+        blocks.append((tuple(size), (x0 + size[0] / 2, low[1], low[2] - size[2] / 2)))
+    return blocks
+
+
+def bar_under_finger(description: HandDescription, start, end, duration: float,
+                     contact_time: float, finger: str = "index", radius: float = 0.02,
+                     length: float = 0.12) -> tuple[float, float, tuple]:
+    """(radius, length, centre) of a bar across the fingers (along the world's y) whose top
+    touches ``finger``'s middle joint (PIP) from below at ``contact_time`` of the
+    minimum-jerk closing: the finger then lies on it with its middle and distal phalanges
+    and wraps around it, as a hand closing on a handle it did not expect."""
+    model = hand_model_plant(description, mass_error=0.0)
+    context = model.plant.CreateDefaultContext()
+    s = contact_time / duration
+    shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+    theta = np.asarray(start) + (np.asarray(end) - np.asarray(start)) * shape
+    model.plant.SetPositions(context, model.S @ theta)
+    pip = model.plant.GetFrameByName(f"{finger}_link3").CalcPoseInWorld(context).translation()
+    return radius, length, (pip[0], description.palm_position[1],
+                            pip[2] - description.link_radius - radius)
+
+
+def plate_under(description: HandDescription, theta, finger: str, size=(0.05, 0.03, 0.02),
+                depth: float = 0.0) -> tuple[tuple, tuple]:
+    """(size, centre) of a plate whose top face touches ``finger``'s lowest point at motor
+    angles ``theta`` (``depth`` > 0 sinks the face by that much below it)."""
+    model = hand_model_plant(description, mass_error=0.0)
+    context = model.plant.CreateDefaultContext()
+    model.plant.SetPositions(context, model.S @ np.asarray(theta))
+    low = _lowest_point(model.plant, context, finger, description.link_radius)
+    return tuple(size), (low[0], low[1], low[2] - depth - size[2] / 2)

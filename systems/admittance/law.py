@@ -1,0 +1,72 @@
+"""Fig. 7 of the thesis as numpy: admittance θc = τ_err / (k + b s), PD on θref − θc.
+
+The torque error is τ_err = −T̂_ext − τ_d: the torque the finger exerts on the environment
+(−T̂_ext, from the disturbance observer) beyond the desired contact torque τ_d (0 for the
+unexpected-contact task: any contact torque is an error).  The thesis' "θref := θref − θc"
+is read as a shift of the reference by the admittance's current output, recomputed every
+cycle — it does not accumulate (accumulating it would add an integral of τ_err).  With
+τ_err ≡ 0 and θc(0) = 0, θc stays 0 and the loop is exactly the PD controller.
+
+Discretisation: exact for a sample-and-hold τ_err, θc ← a θc + (1 − a) τ_err / k,
+a = e^{−k h / b}.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpdrake.systems.common.validation import check_finite, check_positive
+
+
+@dataclass(frozen=True)
+class AdmittanceParameters:
+    """Per joint: PD gains kp [N·m/rad], kd [N·m·s/rad]; admittance stiffness k [N·m/rad]
+    and damping b [N·m·s/rad] (all > 0); sample period h [s] (500 Hz)."""
+
+    kp: tuple
+    kd: tuple
+    stiffness: tuple
+    damping: tuple
+    time_step: float = 2e-3
+
+    def __post_init__(self) -> None:
+        n = np.size(self.kp)
+        for name in ("kp", "kd", "stiffness", "damping"):
+            value = np.broadcast_to(check_finite(getattr(self, name), name), (n,))
+            if (value <= 0).any():
+                raise ValueError(f"AdmittanceParameters.{name} must be > 0, got {value}")
+            object.__setattr__(self, name, tuple(float(x) for x in value))
+        check_positive(self.time_step, "AdmittanceParameters.time_step")
+        # Arrays once: the loop evaluates them every control step.
+        k, b = np.asarray(self.stiffness), np.asarray(self.damping)
+        object.__setattr__(self, "_arrays", (np.asarray(self.kp), np.asarray(self.kd), k,
+                                             np.exp(-k * self.time_step / b)))
+
+    @classmethod
+    def uniform(cls, n: int, kp: float, kd: float, stiffness: float, damping: float,
+                time_step: float = 2e-3) -> "AdmittanceParameters":
+        return cls((kp,) * n, (kd,) * n, (stiffness,) * n, (damping,) * n, time_step)
+
+    @property
+    def num_joints(self) -> int:
+        return len(self.kp)
+
+    @property
+    def decay(self) -> np.ndarray:
+        """a = e^{−k h / b} per joint."""
+        return self._arrays[3]
+
+
+def admittance_update(params: AdmittanceParameters, theta_c, torque_error) -> np.ndarray:
+    """θc at the next sample."""
+    kp, kd, k, a = params._arrays
+    return a * theta_c + (1.0 - a) * np.asarray(torque_error) / k
+
+
+def pd_torque(params: AdmittanceParameters, reference, reference_rate, theta_c, position,
+              velocity) -> np.ndarray:
+    """The inner PD loop on the shifted reference: kp (θref − θc − θ) + kd (θ̇ref − θ̇)."""
+    kp, kd, _, _ = params._arrays
+    return kp * (reference - theta_c - position) + kd * (reference_rate - velocity)

@@ -1,0 +1,59 @@
+"""``FingertipForce``: eq (10) of the thesis, F_tip = J⁻ᵀ T_ext per finger (the
+pseudo-inverse where J is not square)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import LeafSystem
+
+from .motor_model import check_coupling, check_vector_input, declare_motor_context_cache
+
+
+def fingertip_forces(jacobians, torques) -> np.ndarray:
+    """F = (Jᵀ)⁺ τ for each finger's 3 × k translational Jacobian and k joint torques: J⁻ᵀ τ
+    when J is square and regular, the least-squares (minimum-norm) solution otherwise; the
+    SVD-based pseudo-inverse also covers a straight finger, where J is singular."""
+    return np.concatenate([np.linalg.pinv(np.asarray(J).T, rcond=1e-6) @ tau
+                           for J, tau in zip(jacobians, torques)])
+
+
+class FingertipForce(LeafSystem):
+    """Inputs ``position`` (n: motor angles θ) and ``external_torque`` (n: T_ext estimates,
+    e.g. a ``DisturbanceObserver``'s), output ``force`` (3 per finger, world frame) =
+    (J_fᵀ)⁺ T_ext,f for each finger f: the force the environment applies at the fingertip
+    point (eq (10)).  J_f: the translational Jacobian of ``tips[f]``'s origin w.r.t. v,
+    times S, restricted to the finger's motors ``columns[f]``."""
+
+    def __init__(self, plant: MultibodyPlant, S, tips, columns) -> None:
+        super().__init__()
+        self._plant = plant
+        self._S = check_coupling(plant, S, "FingertipForce")
+        n = self._S.shape[1]
+        self._tips, self._columns = tuple(tips), [np.asarray(c, dtype=int) for c in columns]
+        if len(self._tips) != len(self._columns):
+            raise ValueError("FingertipForce: one list of motor columns per fingertip")
+        self.position_input = self.DeclareVectorInputPort("position", n)
+        self.external_torque_input = self.DeclareVectorInputPort("external_torque", n)
+        self._model = declare_motor_context_cache(self, plant, self._S, self.position_input,
+                                                  "FingertipForce")
+        self.force_output = self.DeclareVectorOutputPort(
+            "force", 3 * len(self._tips), self._calc,
+            prerequisites_of_calc={self.position_input.ticket(),
+                                   self.external_torque_input.ticket()})
+
+    def jacobians(self, context) -> list[np.ndarray]:
+        ctx = self._model.Eval(context)
+        world = self._plant.world_frame()
+        out = []
+        for tip, cols in zip(self._tips, self._columns):
+            J = self._plant.CalcJacobianTranslationalVelocity(
+                ctx, JacobianWrtVariable.kV, tip, np.zeros(3), world, world)
+            out.append((J @ self._S)[:, cols])
+        return out
+
+    def _calc(self, context, output) -> None:
+        tau = check_vector_input(self.external_torque_input, context, "FingertipForce")
+        output.SetFromVector(fingertip_forces(
+            self.jacobians(context), [tau[c] for c in self._columns]))
