@@ -5,7 +5,8 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 
 from . import (agilus_teleop, cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle,
                cmp_learning_gain, cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo,
-               soft_arm_ellipse, soft_arm_library)
+               hand_contact, hand_force_estimate, hand_grasp, soft_arm_ellipse,
+               soft_arm_library)
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -42,6 +43,14 @@ EXPERIMENTS = {
                             "Oikonomou et al. 2023 Fig. 10 / Table 1: ProMP composition tracing "
                             "an 8 cm circle with 4, 8, 12 conditioning points"),
     agilus_teleop.NAME: (agilus_teleop.run,
-                         "Dexterous Manipulation thesis Figs. 12-13: the KR AGILUS under the "
-                         "relative PD of Algorithm 1, delay test and tracker teleoperation"),
+                         "thesis 'Dexterous Manipulation with a Robotic Hand' Figs. 12-13: the "
+                         "KR AGILUS under Algorithm 1's relative PD, delay test, teleoperation"),
+    hand_force_estimate.NAME: (hand_force_estimate.run,
+                               "thesis 'Dexterous Manipulation with a Robotic Hand' Figs. 2b, "
+                               "6: compensation check and sensorless fingertip force"),
+    hand_contact.NAME: (hand_contact.run, "thesis 'Dexterous Manipulation with a Robotic Hand' "
+                                          "Figs. 8-9: unexpected contact, PD vs admittance"),
+    hand_grasp.NAME: (hand_grasp.run, "thesis 'Dexterous Manipulation with a Robotic Hand' "
+                                      "Fig. 5: soft and stiff admittance grasps of a ball "
+                                      "and a box held against gravity"),
 }

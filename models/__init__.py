@@ -21,6 +21,9 @@ one thing; every public name is re-exported here:
   friction ``CrankLoad`` and the camera's height estimate ``MeasuredHeight``);
 * ``agilus``: the KUKA KR 6 R900 sixx (KR AGILUS) 6-DOF arm, position-controlled
   (``AgilusDescription``, ``make_agilus_plant``, ``add_agilus``);
+* ``gifu_hand``: the 16-DOF, 20-joint hand in the layout of the Gifu Hand III
+  (``HandDescription``, ``make_hand_plant``, ``hand_model_plant``, ``coupling_matrices``,
+  the joint names ``ACTUATED``, ``JOINTS``, ``COUPLED``, ``FINGERS`` and the objects);
 * ``humanoid``: the dual-arm humanoid upper body holding a box on two bushings
   (``HumanoidDescription``, ``make_dual_arm_plant``, ``arm_model_plant``, ``HOME``) and the
   hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``);
@@ -43,12 +46,13 @@ Example::
 
 from __future__ import annotations
 
-from . import (agilus, cmp_platform, cmp_scene, dynamics_errors, handle_table, humanoid, lwr4,
-               package, soft_arm)
+from . import (agilus, cmp_platform, cmp_scene, dynamics_errors, gifu_hand, handle_table,
+               humanoid, lwr4, package, soft_arm)
 from .agilus import *  # noqa: F403  (each module's __all__ lists its public names)
 from .cmp_scene import *  # noqa: F403
 from .cmp_platform import *  # noqa: F403
 from .dynamics_errors import *  # noqa: F403
+from .gifu_hand import *  # noqa: F403
 from .handle_table import *  # noqa: F403
 from .humanoid import *  # noqa: F403
 from .lwr4 import *  # noqa: F403
@@ -57,4 +61,5 @@ from .soft_arm import *  # noqa: F403
 
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
-           *humanoid.__all__, *cmp_platform.__all__, *soft_arm.__all__, *agilus.__all__]
+           *humanoid.__all__, *cmp_platform.__all__, *soft_arm.__all__, *agilus.__all__,
+           *gifu_hand.__all__]

@@ -23,8 +23,10 @@ Example::
     robot.plant.get_desired_state_input_port(robot.arm)   # [q_cmd; v_cmd] for the servo
 """
 
-from .description import HOME_DEG, JOINTS, AgilusDescription
+from .description import HOME_DEG as AGILUS_HOME_DEG
+from .description import JOINTS as AGILUS_JOINTS
+from .description import AgilusDescription
 from .plant import AgilusPlant, add_agilus, make_agilus_plant
 
-__all__ = ["AgilusDescription", "AgilusPlant", "add_agilus", "make_agilus_plant", "JOINTS",
-           "HOME_DEG"]
+__all__ = ["AgilusDescription", "AgilusPlant", "add_agilus", "make_agilus_plant",
+           "AGILUS_JOINTS", "AGILUS_HOME_DEG"]
