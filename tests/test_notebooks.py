@@ -188,7 +188,7 @@ def test_soft_arm_promp(run_notebook):
 def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
               "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb",
-              "soft_arm_promp.ipynb"}
+              "soft_arm_promp.ipynb", "hand_sensorless_grasp.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested
 
 
