@@ -36,6 +36,7 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_sweep.py $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bench_dual_arm.py $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bench_cpg.py $(BENCH_ARGS)
+	$(BIN)/python benchmarks/bench_teleop.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -5,6 +5,7 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 
 from . import (cmp_collision, cmp_generalise, cmp_handle, cmp_learning_gain, cmp_table1,
                dp_tempo, dual_arm_ilc, dual_arm_tempo)
+from . import hello, skill_library, teleop
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -31,4 +32,10 @@ EXPERIMENTS = {
     cmp_handle.NAME: (cmp_handle.run, "Deniša et al. 2016 Figs. 8-10: periodic CMPs turning "
                                       "a table's crank, generalised over height and frequency, "
                                       "recomputed online"),
+    teleop.NAME: (teleop.run, "Fang et al. 2019 Sec. 4.1: wearable-device teleoperation of "
+                              "Baxter, velocity mode (eq 1) vs position mode"),
+    skill_library.NAME: (skill_library.run, "Fang et al. 2019 Table 2: the skill library, "
+                                            "DTW distance and similarity (Algorithm 1)"),
+    hello.NAME: (hello.run, "Fang et al. 2019 Sec. 4.4: a person's position is the goal of "
+                            "the learned hello skill, with an HTML replay"),
 }

@@ -17,6 +17,8 @@ one thing; every public name is re-exported here:
 * ``handle_table``: the height-adjustable table with a crank handle of the periodic CMP
   experiment (``HandleTableDescription``, ``add_handle_table``, ``grip_handle``, the crank's
   friction ``CrankLoad`` and the camera's height estimate ``MeasuredHeight``);
+* ``baxter``: Baxter's right arm on a fixed torso from Rethink Robotics' published URDF
+  tables (``make_baxter_plant``, ``baxter_home_position``, ``BAXTER_JOINTS``, ...);
 * ``humanoid``: the dual-arm humanoid upper body holding a box on two bushings
   (``HumanoidDescription``, ``make_dual_arm_plant``, ``arm_model_plant``, ``HOME``) and the
   hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``).
@@ -37,7 +39,8 @@ Example::
 
 from __future__ import annotations
 
-from . import cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package
+from . import baxter, cmp_scene, dynamics_errors, handle_table, humanoid, lwr4, package
+from .baxter import *  # noqa: F403
 from .cmp_scene import *  # noqa: F403  (each module's __all__ lists its public names)
 from .dynamics_errors import *  # noqa: F403
 from .handle_table import *  # noqa: F403
@@ -47,4 +50,4 @@ from .package import *  # noqa: F403
 
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
-           *humanoid.__all__]
+           *humanoid.__all__, *baxter.__all__]

@@ -349,7 +349,7 @@ def test_package_reexports_every_public_name_of_its_modules():
     assert len(names) == len(set(names))
     modules = (mpdrake.models.package, mpdrake.models.lwr4, mpdrake.models.cmp_scene,
                mpdrake.models.dynamics_errors, mpdrake.models.handle_table,
-               mpdrake.models.humanoid)
+               mpdrake.models.humanoid, mpdrake.models.baxter)
     for module in modules:
         for name in module.__all__:
             assert name in names, (module.__name__, name)

@@ -170,7 +170,20 @@ def test_cmp_handle(run_notebook):
     assert images(nb) >= 4  # the circles, the generalised TPs, Figs. 9 and 10
 
 
+def test_teleop_skill_library(run_notebook):
+    nb = run_notebook("teleop_skill_library.ipynb")
+    text = printed(nb)
+    assert number_after(text, "velocity-mode delay [s]:") < \
+        number_after(text, "position-mode delay [s]:")
+    assert number_after(text, "DTW distance, demonstrated start/goal, on the arm [cm]:") <= 2.89
+    assert number_after(text, "DTW distance, new start/goal, on the arm [cm]:") <= 2.89
+    assert 0.9 < number_after(text, "similarity (Algorithm 1):") <= 1.0
+    assert "mapping.joint_targets → velocity_mode.target" in text  # the diagram was shown
+    assert images(nb) >= 3
+
+
 def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
-              "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb"}
+              "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb",
+              "teleop_skill_library.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested

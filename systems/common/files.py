@@ -67,7 +67,8 @@ _KINDS: dict[str, _Kind] = {}
 # module, so importing them here at load time would be circular (and would pull in numpy-heavy
 # method packages for a caller that only reads a header).
 _PROVIDERS = {"dmp": "mpdrake.systems.dmp.io", "cmp": "mpdrake.systems.cmp.io",
-              "cmp_generaliser": "mpdrake.systems.cmp.generaliser_io"}
+              "cmp_generaliser": "mpdrake.systems.cmp.generaliser_io",
+              "skill_library": "mpdrake.systems.skills.library"}
 
 
 def register_kind(kind: str, version: int, load: Callable[[dict, int], Any]) -> None:

@@ -1,0 +1,52 @@
+"""The experiments of Fang et al. 2019 at reduced size: teleoperation, Table 2, hello."""
+
+import json
+
+import numpy as np
+
+from mpdrake.experiments import EXPERIMENTS, hello, skill_library, teleop
+
+
+def test_teleop_velocity_mode_beats_position_mode(tmp_path):
+    result = teleop.run(tmp_path, quick=True, progress=False)
+    v = [r for r in result.recordings if r.mode == "velocity"][0]
+    p = [r for r in result.recordings if r.mode == "position"][0]
+    assert v.delay() < p.delay() and v.delay() <= 0.1
+    assert v.tracking_rms_deg() < p.tracking_rms_deg()
+    assert all(result.checks().values())
+    data = json.loads((tmp_path / "summary.json").read_text())
+    assert data["paper"]["cite"] == "Fang et al. 2019" and data["all_hold"]
+    assert (tmp_path / "teleop.png").exists()
+    # the robot's hand draws the shape: its path spans at least the person's 0.3 m
+    assert np.ptp(v.hand[:, 1:], axis=0).max() > 0.25
+
+
+def test_reduced_table_2(tmp_path):
+    result = skill_library.run(tmp_path, quick=True, progress=False)
+    checks = {m.claim: m for m in result.must_hold()}
+    # The paper's means, reproductions from the demonstrated start and goal, on the arm:
+    assert checks["mean DTW distance (demonstrated start/goal) <= the paper's 2.89 cm"].holds
+    assert checks["ideal device: mean similarity (demonstrated) >= 98.19 %"].holds
+    assert checks["ideal device: mean DTW distance (demonstrated) <= 2.89 cm"].holds
+    # with the IMU's jitter in the recording the similarity is lower (README), not broken
+    assert 0.9 < result.mean("demonstrated", "similarity") < 1.0
+    assert result.mean("new", "dtw_cm") <= 2.89  # from new start/goal points as well
+    from mpdrake.systems.skills import load_library
+    library = load_library(tmp_path / "skill_library.json")
+    assert library.names() == list(skill_library.QUICK_SKILLS)
+    data = json.loads((tmp_path / "summary.json").read_text())
+    assert {h["name"] for h in data["headline"]} >= {"mean DTW distance, demonstrated start/goal"}
+
+
+def test_hello_turns_the_wave_to_each_person(tmp_path):
+    result = hello.run(tmp_path, quick=True, progress=False)
+    assert all(result.checks().values())
+    assert result.files["skill"].exists()
+    for person, goal in zip(result.people, result.goals):
+        # the goal lies on the ray from the demonstrated start towards the person
+        to_goal, to_person = goal - result.start, person - result.start
+        assert np.linalg.norm(np.cross(to_goal, to_person)) < 1e-12 * np.linalg.norm(to_person)
+        assert to_goal @ to_person > 0
+    html = (tmp_path / "replay.html").read_text()
+    assert "<html" in html.lower() and len(html) > 100_000
+    assert {"teleop", "skill-library", "hello"} <= set(EXPERIMENTS)
