@@ -5,8 +5,8 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 
 from . import (agilus_teleop, cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle,
                cmp_learning_gain, cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo,
-               hand_contact, hand_force_estimate, hand_grasp, soft_arm_ellipse,
-               soft_arm_library)
+               hand_contact, hand_force_estimate, hand_grasp, hello, skill_library,
+               soft_arm_ellipse, soft_arm_library, teleop)
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -53,4 +53,10 @@ EXPERIMENTS = {
     hand_grasp.NAME: (hand_grasp.run, "thesis 'Dexterous Manipulation with a Robotic Hand' "
                                       "Fig. 5: soft and stiff admittance grasps of a ball "
                                       "and a box held against gravity"),
+    teleop.NAME: (teleop.run, "Fang et al. 2019 Sec. 4.1: wearable-device teleoperation of "
+                              "Baxter, velocity mode (eq 1) vs position mode"),
+    skill_library.NAME: (skill_library.run, "Fang et al. 2019 Table 2: the skill library, "
+                                            "DTW distance and similarity (Algorithm 1)"),
+    hello.NAME: (hello.run, "Fang et al. 2019 Sec. 4.4: a person's position is the goal of "
+                            "the learned hello skill, with an HTML replay"),
 }

@@ -24,6 +24,8 @@ one thing; every public name is re-exported here:
 * ``gifu_hand``: the 16-DOF, 20-joint hand in the layout of the Gifu Hand III
   (``HandDescription``, ``make_hand_plant``, ``hand_model_plant``, ``coupling_matrices``,
   the joint names ``ACTUATED``, ``JOINTS``, ``COUPLED``, ``FINGERS`` and the objects);
+* ``baxter``: Baxter's right arm on a fixed torso from Rethink Robotics' published URDF
+  tables (``make_baxter_plant``, ``baxter_home_position``, ``BAXTER_JOINTS``, ...);
 * ``humanoid``: the dual-arm humanoid upper body holding a box on two bushings
   (``HumanoidDescription``, ``make_dual_arm_plant``, ``arm_model_plant``, ``HOME``) and the
   hands' force sensors (``HandForceSensor``, ``add_hand_force_sensors``);
@@ -46,9 +48,10 @@ Example::
 
 from __future__ import annotations
 
-from . import (agilus, cmp_platform, cmp_scene, dynamics_errors, gifu_hand, handle_table,
-               humanoid, lwr4, package, soft_arm)
+from . import (agilus, baxter, cmp_platform, cmp_scene, dynamics_errors, gifu_hand,
+               handle_table, humanoid, lwr4, package, soft_arm)
 from .agilus import *  # noqa: F403  (each module's __all__ lists its public names)
+from .baxter import *  # noqa: F403
 from .cmp_scene import *  # noqa: F403
 from .cmp_platform import *  # noqa: F403
 from .dynamics_errors import *  # noqa: F403
@@ -62,4 +65,4 @@ from .soft_arm import *  # noqa: F403
 __all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
            *humanoid.__all__, *cmp_platform.__all__, *soft_arm.__all__, *agilus.__all__,
-           *gifu_hand.__all__]
+           *gifu_hand.__all__, *baxter.__all__]
