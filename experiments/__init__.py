@@ -6,7 +6,8 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 from . import (agilus_teleop, cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle,
                cmp_learning_gain, cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo,
                hand_contact, hand_force_estimate, hand_grasp, hello, skill_library,
-               soft_arm_ellipse, soft_arm_library, teleop)
+               soft_arm_cpg, soft_arm_ellipse, soft_arm_library, soft_arm_smoothness,
+               soft_arm_transition, teleop)
 
 EXPERIMENTS = {
     dp_tempo.NAME: (dp_tempo.run, "Gams et al. 2015 Fig. 6: DP-DMP with Ω 4π → 2π, original "
@@ -59,4 +60,13 @@ EXPERIMENTS = {
                                             "DTW distance and similarity (Algorithm 1)"),
     hello.NAME: (hello.run, "Fang et al. 2019 Sec. 4.4: a person's position is the goal of "
                             "the learned hello skill, with an HTML replay"),
+    soft_arm_cpg.NAME: (soft_arm_cpg.run,
+                        "Oikonomou et al. 2023 Table 2 / Fig. 11: MP-D2P, three ellipses from "
+                        "the ProMP plan through an FFT to the CPG, executed on the soft arm"),
+    soft_arm_transition.NAME: (soft_arm_transition.run,
+                               "Oikonomou et al. 2023 Fig. 12C: three rhythms in a row, the "
+                               "CPG switched while it runs"),
+    soft_arm_smoothness.NAME: (soft_arm_smoothness.run,
+                               "Oikonomou et al. 2023 Fig. 13: the actuation's smoothness, "
+                               "ProMP-based against MP-D2P, 4, 8 and 12 points"),
 }

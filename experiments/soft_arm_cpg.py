@@ -1,0 +1,162 @@
+"""Oikonomou et al. 2023 Table 2 and Fig. 11 (MP-D2P): three ellipses, each planned by the
+ProMP-based method (trajectory 1 with 4, 8 and 12 conditioning points, the others with 12),
+turned into CPG targets by an FFT of the planned actuation's periodic part, and executed by
+the CPG on the soft arm with the tracker's noise; the executed ellipse's five features from
+an FFT of the tip path over three steady periods. Beside it, the ProMP-only execution of the
+same ellipses (the planner of ``soft-arm-ellipse``, three periods) and the path error of
+both over a whole period, not only at the points.
+
+Must hold (the paper: offsets within 1.3 cm, amplitudes +16-23 % with 12 points and +34-39 %
+with 4, phase biases within 0.135 rad): offsets within 1.5 cm; amplitudes within 25 % with 12
+points and 40 % with 4; phase biases within 0.15 rad; 12 points no worse than 4 (the larger
+relative amplitude error).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
+
+from . import summary as report
+from .soft_arm_common import OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
+from .soft_arm_cpg_common import (PAPER_EXECUTED, PAPER_TABLE2, Ellipse, ellipse_path_error, execute_cpg,
+                                  plan_ellipse, plan_to_targets, table2_ellipses, tip_features)
+
+NAME = "soft-arm-cpg"
+OFFSET_MAX, PHASE_MAX = 0.015, 0.15          # m, rad
+AMPLITUDE_MAX = {4: 0.40, 8: 0.40, 12: 0.25}  # relative, by the number of points
+CASES = ((1, 4), (1, 8), (1, 12), (2, 12), (3, 12))
+QUICK_CASES = ((1, 4), (1, 12))
+SETTLE_PERIODS, MEASURED_PERIODS = 2, 3     # the CPG's rhythm grows in, then is measured
+
+
+@dataclass
+class CpgCase:
+    trajectory: int
+    n: int
+    desired: Ellipse
+    executed: Ellipse
+    path_error: float          # m, MP-D2P over a whole period
+    promp_path_error: float    # m, the ProMP-only execution over a whole period
+    t: np.ndarray
+    tip: np.ndarray
+    promp_tip: np.ndarray
+    promp_t: np.ndarray
+
+    def errors(self) -> dict[str, float]:
+        d, e = self.desired, self.executed
+        return {"offset_m": float(np.max(np.abs(np.subtract(e.offset, d.offset)))),
+                "amplitude_rel": float(np.max(np.abs(np.subtract(e.amplitude, d.amplitude))
+                                              / np.asarray(d.amplitude))),
+                "phase_rad": float(abs(e.phase_bias - d.phase_bias))}
+
+
+@dataclass
+class SoftArmCpgResult(report.Reported):
+    cases: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+    files: dict = field(default_factory=dict)
+    wall: float = 0.0
+    paper = OIKONOMOU_2023
+    figure = "Table 2, Fig. 11"
+
+    def headline(self) -> list[report.Headline]:
+        out = []
+        for (k, n), case in self.cases.items():
+            paper = PAPER_EXECUTED[(k, n)]
+            desired = PAPER_TABLE2[k]
+            e = case.errors()
+            out += [report.Headline(f"trajectory {k}, {n} points: largest offset error",
+                                    100 * e["offset_m"], 100 * max(abs(a - b) for a, b in zip(
+                                        paper[0], desired[0])), "cm"),
+                    report.Headline(f"trajectory {k}, {n} points: largest relative amplitude "
+                                    "error", 100 * e["amplitude_rel"], 100 * max(
+                                        abs(a - b) / b for a, b in zip(paper[1], desired[1])),
+                                    "%"),
+                    report.Headline(f"trajectory {k}, {n} points: phase bias error",
+                                    e["phase_rad"], abs(paper[2] - desired[2]), "rad"),
+                    report.Headline(f"trajectory {k}, {n} points: mean path error over a "
+                                    "period, MP-D2P", 100 * case.path_error, None, "cm"),
+                    report.Headline(f"trajectory {k}, {n} points: mean path error over a "
+                                    "period, ProMP-only", 100 * case.promp_path_error, None,
+                                    "cm")]
+        return out
+
+    def must_hold(self) -> list[report.MustHold]:
+        out = []
+        for (k, n), case in self.cases.items():
+            e = case.errors()
+            out += [report.MustHold(f"trajectory {k}, {n} points: offsets within 1.5 cm",
+                                    e["offset_m"], OFFSET_MAX, "<="),
+                    report.MustHold(f"trajectory {k}, {n} points: amplitudes within "
+                                    f"{100 * AMPLITUDE_MAX[n]:.0f} %", e["amplitude_rel"],
+                                    AMPLITUDE_MAX[n], "<="),
+                    report.MustHold(f"trajectory {k}, {n} points: phase bias within 0.15 rad",
+                                    e["phase_rad"], PHASE_MAX, "<=")]
+        if (1, 4) in self.cases and (1, 12) in self.cases:
+            out.append(report.MustHold(
+                "trajectory 1: 12 points no worse than 4 (largest relative amplitude error)",
+                self.cases[(1, 12)].errors()["amplitude_rel"],
+                self.cases[(1, 4)].errors()["amplitude_rel"], "<="))
+        return out
+
+    def summary(self) -> str:
+        lines = ["MP-D2P (Oikonomou et al. 2023 Table 2): executed ellipse features"]
+        for (k, n), case in self.cases.items():
+            e, x = case.errors(), case.executed
+            lines.append(f"  traj {k}, {n:2d} pts: offset ({100 * x.offset[0]:.1f}, "
+                         f"{100 * x.offset[1]:.1f}) cm, amplitude ({100 * x.amplitude[0]:.1f}, "
+                         f"{100 * x.amplitude[1]:.1f}) cm, phase {x.phase_bias:.3f} rad; errors "
+                         f"{100 * e['offset_m']:.2f} cm, {100 * e['amplitude_rel']:.0f} %, "
+                         f"{e['phase_rad']:.3f} rad; path error {100 * case.path_error:.2f} cm "
+                         f"(ProMP-only {100 * case.promp_path_error:.2f} cm)")
+        return "\n".join(lines + [m.line() for m in self.must_hold()])
+
+
+def run_case(knowledge: SoftArmKnowledge, k: int, n: int, *, random_state: int = 0) -> CpgCase:
+    desired = table2_ellipses(knowledge)[k]
+    plan = plan_ellipse(knowledge, desired, n)
+    targets = plan_to_targets(plan)
+    period, settle = plan.period, 2.0 + SETTLE_PERIODS * plan.period
+    out = execute_cpg(knowledge, [(0.0, targets)], settle + MEASURED_PERIODS * period,
+                      random_state=random_state)
+    executed = tip_features(out["t"], out["tip"], settle, period, MEASURED_PERIODS)
+    # the ProMP-only method on the same plan, executed with its online updates
+    world = build_soft_arm_planner(knowledge.description, knowledge.library, plan.task,
+                                   knowledge.ik_model, knowledge.ik_state)
+    t, tip, *_ = world.run(random_state=random_state)
+    return CpgCase(k, n, desired, executed,
+                   ellipse_path_error(out["t"], out["tip"], desired, settle, period),
+                   ellipse_path_error(t, tip, desired, plan.window, period),
+                   out["t"], out["tip"], tip, t)
+
+
+def run(out_dir: str | Path = "out/soft-arm-cpg", *, quick: bool = False,
+        knowledge: SoftArmKnowledge | None = None, random_state: int = 0) -> SoftArmCpgResult:
+    start = time.perf_counter()
+    knowledge = knowledge or learn_knowledge(quick, random_state=random_state,
+                                             show_progress=not quick)
+    cases = QUICK_CASES if quick else CASES
+    result = SoftArmCpgResult(settings={
+        "cases": [list(c) for c in cases], "settle_periods": SETTLE_PERIODS,
+        "measured_periods": MEASURED_PERIODS, "cpg": "Crespi et al. 2008 as eq (6); gains "
+        "systems.cpg.from_plan.gains_for: alpha_r = alpha_x = 8/P, w_ij = (4/P)/(6 mean R), "
+        "command filter P/4", "fft_window": "the middle of 3 planned periods",
+        "ellipses_in_our_workspace": {k: [list(e.offset), list(e.amplitude), e.phase_bias]
+                                      for k, e in table2_ellipses(knowledge).items()},
+        "random_state": random_state})
+    for k, n in tqdm(cases, desc="MP-D2P ellipses", disable=quick):
+        result.cases[(k, n)] = run_case(knowledge, k, n, random_state=random_state + n)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    from .soft_arm_cpg_plots import plot_cpg_ellipses
+    result.files["fig11"] = plot_cpg_ellipses(out / "fig11_mp_d2p.png", result)
+    result.wall = time.perf_counter() - start
+    result.files["summary"] = report.write(out, NAME, result, quick=quick)
+    return result

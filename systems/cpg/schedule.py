@@ -1,0 +1,50 @@
+"""``RhythmSchedule``: a source of CPG targets that switches rhythm at given times, for a
+diagram in which the CPG moves from one periodic movement to the next (Oikonomou et al. 2023,
+Fig. 12C)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from .network import CpgTargets
+
+
+class RhythmSchedule(LeafSystem):
+    """Outputs ``frequency`` (1), ``amplitude``, ``offset``, ``phase_bias`` (n each): the
+    targets of the last entry of ``schedule`` [(t_0, targets_0), (t_1, targets_1), …] whose
+    start time has passed (t_0 must be 0). Connect them to a ``CpgNetwork``'s inputs of the
+    same names (``connect_to``). The output depends only on the time: no state."""
+
+    def __init__(self, schedule) -> None:
+        super().__init__()
+        entries = [(float(t), targets) for t, targets in schedule]
+        if not entries or entries[0][0] != 0.0:
+            raise ValueError("schedule must start at t = 0")
+        times = np.array([t for t, _ in entries])
+        if np.any(np.diff(times) <= 0) or not np.all(np.isfinite(times)):
+            raise ValueError(f"schedule times must be finite and increasing, got {times}")
+        if not all(isinstance(targets, CpgTargets) for _, targets in entries):
+            raise TypeError("each schedule entry must be (time, CpgTargets)")
+        n = entries[0][1].n
+        if any(targets.n != n for _, targets in entries):
+            raise ValueError("every rhythm of a schedule must have the same number of motors")
+        self.times, self.rhythms, self.n = times, [targets for _, targets in entries], n
+        time = {self.time_ticket()}
+        self.frequency_output = self.DeclareVectorOutputPort(
+            "frequency", 1, lambda c, o: o.SetAtIndex(0, self.rhythm(c.get_time()).frequency),
+            prerequisites_of_calc=time)
+        for name, field in (("amplitude", "amplitude"), ("offset", "offset"),
+                            ("phase_bias", "phase")):
+            self.DeclareVectorOutputPort(
+                name, n, lambda c, o, field=field: o.SetFromVector(
+                    getattr(self.rhythm(c.get_time()), field)), prerequisites_of_calc=time)
+
+    def rhythm(self, t: float) -> CpgTargets:
+        """The targets in force at time t."""
+        return self.rhythms[int(np.searchsorted(self.times, t, side="right")) - 1]
+
+    def connect_to(self, builder, cpg) -> None:
+        """Connect the four outputs to ``cpg``'s inputs of the same names."""
+        for name in ("frequency", "amplitude", "offset", "phase_bias"):
+            builder.Connect(self.GetOutputPort(name), cpg.GetInputPort(name))
