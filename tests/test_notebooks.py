@@ -201,7 +201,7 @@ def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
               "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb",
               "soft_arm_promp.ipynb", "hand_sensorless_grasp.ipynb",
-              "teleop_skill_library.ipynb"}
+              "teleop_skill_library.ipynb", "soft_arm_cpg.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested
 
 
@@ -224,3 +224,14 @@ def test_hand_sensorless_grasp(run_notebook):
     assert number_after(text, "stiff / soft grip torque:") > 1.2
     assert "FAILS" not in text
     assert images(nb) >= 5
+
+
+def test_soft_arm_cpg(run_notebook):
+    nb = run_notebook("soft_arm_cpg.ipynb")
+    text = printed(nb)
+    assert "'frequency', 'amplitude', 'offset', 'phase_bias'" in text  # the CPG's ports shown
+    # Oikonomou et al. 2023 Table 2 tolerances: amplitudes within 25 % with 12 points
+    assert 0 <= number_after(text, "largest relative amplitude error:") <= 0.25
+    assert "transition must-holds hold: True" in text
+    assert "smoothness must-holds hold: True" in text
+    assert images(nb) >= 4
