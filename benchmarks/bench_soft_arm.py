@@ -6,7 +6,8 @@ ssgpr    One I-SSGPR update (rank-one Cholesky step + weights) and one predictio
          al. 2023 (target: <= 20 µs each).
 lp       One composition LP of eqs (1)-(3) by HiGHS' simplex (target: <= 2 ms).
 diagram  Real-time factor of the soft arm (plant + tendons + tracker) driven by a motor
-         trajectory, and of the arm driven by the ProMPPlanner on a quick library.
+         trajectory, of the arm driven by the ProMPPlanner on a quick library, and of the
+         whole MP-D2P diagram (rhythm schedule → CpgNetwork at 80 Hz → arm).
 """
 
 from __future__ import annotations
@@ -16,21 +17,10 @@ import time
 
 import numpy as np
 
-from harness import Stats, interleaved_rounds, real_time_factor, report_rates, run_parts
+from harness import interleaved_rounds, real_time_factor, report_rates, run_parts, time_us
 
 UPDATE_TARGET_US = PREDICT_TARGET_US = 20.0
 LP_TARGET_MS = 2.0
-
-
-def _time(fn, repeat: int, rounds: int = 7) -> Stats:
-    fn()
-    per_round = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(repeat):
-            fn()
-        per_round.append((time.perf_counter() - start) / repeat)
-    return Stats(1e6 * np.array(per_round))
 
 
 def bench_ssgpr(quick: bool) -> None:
@@ -45,20 +35,20 @@ def bench_ssgpr(quick: bool) -> None:
     print(f"I-SSGPR, {model.features.size} features, 3 inputs -> 6 outputs:")
     for name, fn, target in (("update", lambda: model.update(state, x, y), UPDATE_TARGET_US),
                              ("predict", lambda: model.predict(state, x), PREDICT_TARGET_US)):
-        stats = _time(fn, repeat)
+        stats = time_us(fn, repeat)
         verdict = "met" if stats.median <= target else "MISSED"
         print(f"  {name:8s} {stats} µs  [target <= {target:g} µs: {verdict}]")
 
     def fresh_predict():  # the weights solved again (two triangular solves), as after an update
         state.invalidate()
         return model.predict(state, x)
-    print(f"  predict after an update (the weights solved again) {_time(fresh_predict, repeat)} µs")
+    print(f"  predict after an update (the weights solved again) {time_us(fresh_predict, repeat)} µs")
 
 
 def bench_lp(quick: bool) -> None:
     from mpdrake.systems.composition import compose_velocity
     G = np.array([[0.12, 0.02], [-0.10, 0.01], [0.01, 0.13], [-0.02, -0.11]])
-    stats = _time(lambda: compose_velocity(G, [-0.05, 0.08]), 20 if quick else 200)
+    stats = time_us(lambda: compose_velocity(G, [-0.05, 0.08]), 20 if quick else 200)
     ms = stats.median / 1e3
     print(f"composition LP (HiGHS dual simplex): {stats} µs  [target <= {LP_TARGET_MS:g} ms: "
           f"{'met' if ms <= LP_TARGET_MS else 'MISSED'}]")
@@ -72,6 +62,14 @@ def _arm_world(kind: str, knowledge=None):
 
     from mpdrake.diagrams.soft_arm import add_soft_arm
     from mpdrake.models.soft_arm import SoftArmDescription
+    if kind == "cpg":
+        from mpdrake.diagrams.soft_arm_cpg import build_soft_arm_cpg
+        from mpdrake.experiments.soft_arm_cpg_common import (plan_ellipse, plan_to_targets,
+                                                             rest_ticks, table2_ellipses)
+        from mpdrake.systems.cpg.from_plan import gains_for
+        targets = plan_to_targets(plan_ellipse(knowledge, table2_ellipses(knowledge)[1], 12))
+        return Simulator(build_soft_arm_cpg(knowledge.description, [(0.0, targets)],
+                                            gains_for(targets), rest_ticks(knowledge)).diagram)
     if kind == "planner":
         from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
         from mpdrake.experiments.soft_arm_ellipse import circle_points
@@ -98,12 +96,13 @@ def bench_diagram(quick: bool) -> None:
     knowledge = learn_knowledge(quick=True)
     print(f"quick library and I-SSGPR modules learned in {time.perf_counter() - start:.1f} s")
     variants = {"arm + tendons + tracker (motor trajectory)": lambda: _arm_world("arm"),
-                "arm driven by the ProMPPlanner": lambda: _arm_world("planner", knowledge)}
+                "arm driven by the ProMPPlanner": lambda: _arm_world("planner", knowledge),
+                "arm driven by the CPG (MP-D2P)": lambda: _arm_world("cpg", knowledge)}
     print(f"soft arm (14 DOF, discrete 4 ms), {duration:g} s simulated, {rounds} rounds:")
     results = interleaved_rounds(variants, rounds,
                                  lambda build: real_time_factor(build, duration))
     names = list(variants)
-    report_rates(results, [(names[1], names[0], None)])
+    report_rates(results, [(names[1], names[0], None), (names[2], names[0], None)])
 
 
 def main(argv=None) -> None:
