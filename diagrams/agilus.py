@@ -34,6 +34,8 @@ from mpdrake.systems.tracker_teleop.mapping import pose_state
 from mpdrake.systems.tracker_teleop.relative_pd import (CARTESIAN_GAINS, JOINT_GAINS,
                                                         RelativePdGains)
 
+from .logs import collect_logs
+
 MODES = ("joint", "cartesian")
 
 
@@ -63,13 +65,7 @@ class AgilusRsi:
         simulator = Simulator(self.diagram)
         self.initialize(simulator.get_mutable_context())
         simulator.AdvanceTo(float(duration))
-        context = simulator.get_context()
-        out = {}
-        for name, log in self.logs.items():
-            data = log.FindLog(context)
-            out["t"] = data.sample_times().copy()
-            out[name] = data.data().T.copy()
-        return out
+        return collect_logs(self.logs, simulator.get_context())
 
 
 def home_flange_pose(robot: AgilusPlant):

@@ -21,6 +21,7 @@ from mpdrake.systems.cpg import CpgGains, CpgNetwork
 from mpdrake.systems.cpg import network
 from mpdrake.systems.cpg.schedule import RhythmSchedule
 
+from .logs import collect_logs
 from .soft_arm import SoftArmPorts, add_soft_arm
 
 
@@ -40,12 +41,7 @@ class SoftArmCpgWorld:
         self.arm.tracker.set_random_state(self.arm.tracker.GetMyMutableContextFromRoot(context),
                                           random_state)
         simulator.AdvanceTo(float(duration))
-        out = {}
-        for name, log in self.logs.items():
-            data = log.FindLog(context)
-            out["t"] = data.sample_times().copy()
-            out[name] = data.data().T.copy()
-        return out
+        return collect_logs(self.logs, simulator.get_context())
 
 
 def build_soft_arm_cpg(description: SoftArmDescription, schedule, gains: CpgGains,

@@ -23,6 +23,19 @@ def closing_targets(flexion: float = np.radians(70.0), fingers=FINGERS[1:]):
     return start, end
 
 
+def _closing_pose(description: HandDescription, start, end, duration: float,
+                  contact_time: float):
+    """The nominal hand model and a context at ``contact_time`` of the minimum-jerk closing
+    from ``start`` to ``end`` over ``duration``."""
+    model = hand_model_plant(description, mass_error=0.0)
+    context = model.plant.CreateDefaultContext()
+    s = contact_time / duration
+    shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+    theta = np.asarray(start) + (np.asarray(end) - np.asarray(start)) * shape
+    model.plant.SetPositions(context, model.S @ theta)
+    return model, context
+
+
 def _lowest_point(plant, context, finger: str, radius: float) -> np.ndarray:
     """The finger's lowest surface point (world), over its joints and its tip."""
     frames = [plant.GetFrameByName(f"{finger}_link{i}") for i in (2, 3, 4)] + \
@@ -41,12 +54,7 @@ def blocks_below_fingers(description: HandDescription, start, end, duration: flo
     ``contact_time`` of the minimum-jerk closing from ``start`` to ``end`` over
     ``duration`` (the nominal kinematics; the palm faces down), so all fingers meet the
     object at that time."""
-    model = hand_model_plant(description, mass_error=0.0)
-    context = model.plant.CreateDefaultContext()
-    s = contact_time / duration
-    shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
-    theta = np.asarray(start) + (np.asarray(end) - np.asarray(start)) * shape
-    model.plant.SetPositions(context, model.S @ theta)
+    model, context = _closing_pose(description, start, end, duration, contact_time)
     x0 = description.palm_position[0] + description.palm_length / 2 + 0.005
     blocks = []
     for finger in fingers:
@@ -62,12 +70,7 @@ def bar_under_finger(description: HandDescription, start, end, duration: float,
     touches ``finger``'s middle joint (PIP) from below at ``contact_time`` of the
     minimum-jerk closing: the finger then lies on it with its middle and distal phalanges
     and wraps around it, as a hand closing on a handle it did not expect."""
-    model = hand_model_plant(description, mass_error=0.0)
-    context = model.plant.CreateDefaultContext()
-    s = contact_time / duration
-    shape = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
-    theta = np.asarray(start) + (np.asarray(end) - np.asarray(start)) * shape
-    model.plant.SetPositions(context, model.S @ theta)
+    model, context = _closing_pose(description, start, end, duration, contact_time)
     pip = model.plant.GetFrameByName(f"{finger}_link3").CalcPoseInWorld(context).translation()
     return radius, length, (pip[0], description.palm_position[1],
                             pip[2] - description.link_radius - radius)
