@@ -123,18 +123,19 @@ def run(out_dir: str | Path = "out/skill-library", *, quick: bool = False,
     names = QUICK_SKILLS if quick else SKILLS
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    rows, traces, joint_rms, files = [], {}, {}, {}
+    rows, traces, joint_rms, fit_warnings, files = [], {}, {}, {}, {}
     with Progress(2 * 3 * len(names), "skill library", enabled=progress) as bar:
         for device, errors in (("imu", ImuErrors()), ("ideal", ImuErrors.none())):
             rng = np.random.default_rng(random_state)
             suffix = "" if device == "imu" else "_ideal"
             files[f"library{suffix}"] = _table(names, errors, device, rng,
                                                out / f"skill_library{suffix}.json", rows,
-                                               traces, joint_rms, bar)
+                                               traces, joint_rms, fit_warnings, bar)
     result = SkillLibraryResult(rows, joint_rms, traces, settings={
         "skills": list(names), "random_state": random_state, "dmp": "ijspeert2013, lwr, 20 "
         "kernels", "new_start_offset_m": NEW_START_OFFSET, "new_turn_deg": NEW_TURN_DEG,
-        "new_length_ratio": NEW_LENGTH, "joint_dmp_rms_deg": joint_rms})
+        "new_length_ratio": NEW_LENGTH, "joint_dmp_rms_deg": joint_rms,
+        "fit_warnings": fit_warnings})
     result.files.update(files)
     result.files["table"] = out / "table2.csv"
     result.files["table"].write_text("device,skill,case,dtw_cm,similarity\n" + "".join(
@@ -145,17 +146,23 @@ def run(out_dir: str | Path = "out/skill-library", *, quick: bool = False,
     return result
 
 
-def _table(names, errors, device, rng, path, rows, traces, joint_rms, bar) -> Path:
+def _table(names, errors, device, rng, path, rows, traces, joint_rms, fit_warnings, bar
+           ) -> Path:
     """Teleoperate, learn and store every skill, recall them from the file, reproduce and
-    execute them; appends to ``rows``, ``traces`` and ``joint_rms``."""
+    execute them; appends to ``rows``, ``traces``, ``joint_rms`` and ``fit_warnings``."""
     library, demos = SkillLibrary(), {}
     for name in names:
         rec = teleoperate(name, "velocity", rng, errors=errors)
         k = demonstration(rec)
         t, hand, q = rec.t[k] - rec.t[k][0], rec.hand[k], rec.q[k]
-        with warnings.catch_warnings():  # 20 kernels do not catch every wiggle: reported
-            warnings.simplefilter("ignore")
+        # 20 kernels do not catch every wiggle of the IMU's jitter: the fits' own
+        # reproduction warnings go into the summary's settings (fit_warnings)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             cartesian = RotationInvariantDmp.fit(t, hand)
+        fit_warnings[f"{device}/{name}"] = [str(w.message) for w in caught]
+        with warnings.catch_warnings():  # the joint-space fit's misses show in joint_rms
+            warnings.simplefilter("ignore")
             try:
                 joint = fit_dmp(t, q, "ijspeert2013", method="lwr")
                 rollout = joint.rollout(t[-1], float(t[1] - t[0])).position[:len(q)]
