@@ -40,6 +40,7 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_cpg.py $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bench_soft_arm.py $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bench_hand.py $(BENCH_ARGS)
+	$(BIN)/python benchmarks/bench_ball_swap.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -17,10 +17,12 @@ Cartesian conversions is Drake's C++.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from pydrake.multibody.inverse_kinematics import (DifferentialInverseKinematicsIntegrator,
                                                   DifferentialInverseKinematicsParameters)
+from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
@@ -81,12 +83,21 @@ def home_flange_pose(robot: AgilusPlant):
 def build_agilus_rsi(goal: OutputPort | None = None, *, builder: DiagramBuilder | None = None,
                      mode: str = "joint", gains: RelativePdGains | None = None,
                      description: AgilusDescription = AgilusDescription(),
-                     cycle: float = RSI_CYCLE, time_step: float = 1e-3) -> AgilusRsi:
+                     cycle: float = RSI_CYCLE, time_step: float = 1e-3,
+                     add_payload: Callable | None = None, load: SpatialInertia | None = None,
+                     extend: Callable | None = None) -> AgilusRsi:
     """The arm at home under Algorithm 1 in ``mode`` (default gains: the thesis' for it).
 
     ``goal``: an output port (6) of a system already in ``builder``: joint angles in joint
     mode, [flange position; ZYX angles of its rotation since home] in Cartesian mode (e.g.
     ``TrackerTarget.goal_output``). The logs are taken every ``cycle``.
+
+    A payload (``add_payload(plant, flange, scene_graph)``, see ``make_agilus_plant``) is
+    simulated in the same plant; the servo's gravity compensation then uses a model of the
+    arm carrying ``load`` (KUKA's load data for the payload, a rigid body at the flange;
+    None: the payload's weight is left to the servo). ``extend(builder, robot)``, called
+    before the diagram is built, connects the payload's own systems and may return more
+    logs ({name: VectorLogSink}) for ``run``.
     """
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
@@ -94,10 +105,21 @@ def build_agilus_rsi(goal: OutputPort | None = None, *, builder: DiagramBuilder 
         raise ValueError("pass goal together with the builder that holds its system")
     builder = builder or DiagramBuilder()
     gains = gains or (JOINT_GAINS if mode == "joint" else CARTESIAN_GAINS)
-    robot = make_agilus_plant(description, time_step=time_step, builder=builder)
+    robot = make_agilus_plant(description, time_step=time_step, builder=builder,
+                              add_payload=add_payload)
     plant, arm = robot.plant, robot.arm
-    gravity = builder.AddSystem(InverseDynamics(
-        plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+    # Gravity of the arm (and its load data): the plant itself for the bare arm, a model of
+    # the loaded arm when the plant carries more than the arm.
+    if add_payload is None:
+        gravity = builder.AddSystem(InverseDynamics(
+            plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+    else:
+        # the diagram owns the model plant (InverseDynamics only keeps a reference to it)
+        model = builder.AddSystem(make_agilus_plant(description, time_step=0.0,
+                                                    load=load).plant)
+        model.set_name("gravity_model")
+        gravity = builder.AddSystem(InverseDynamics(
+            model, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
     builder.Connect(plant.get_state_output_port(arm), gravity.get_input_port_estimated_state())
     builder.Connect(gravity.get_output_port_generalized_force(),
                     plant.get_actuation_input_port(arm))
@@ -146,6 +168,8 @@ def build_agilus_rsi(goal: OutputPort | None = None, *, builder: DiagramBuilder 
             "state": LogVectorOutput(plant.get_state_output_port(arm), builder, cycle)}
     if goal is not None:
         logs["goal"] = LogVectorOutput(goal, builder, cycle)
+    if extend is not None:
+        logs.update(extend(builder, robot) or {})
     return AgilusRsi(builder.Build(), robot, controller, mode, logs, home_state,
                      ik if mode == "cartesian" else None)
 

@@ -3,7 +3,7 @@ with ``summary()`` (text), ``checks()`` (claim → holds) and ``must_hold()``; e
 ``summary.json`` beside its figures (``experiments.summary``). The CLI runs them as
 ``mpdrake reproduce NAME``."""
 
-from . import (agilus_teleop, cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle,
+from . import (agilus_teleop, ball_swap, cmp_collision, cmp_generalise, cmp_generalise_2d, cmp_handle,
                cmp_learning_gain, cmp_table1, dp_tempo, dual_arm_ilc, dual_arm_tempo,
                hand_contact, hand_force_estimate, hand_grasp, soft_arm_ellipse,
                soft_arm_library)
@@ -42,6 +42,10 @@ EXPERIMENTS = {
     soft_arm_ellipse.NAME: (soft_arm_ellipse.run,
                             "Oikonomou et al. 2023 Fig. 10 / Table 1: ProMP composition tracing "
                             "an 8 cm circle with 4, 8, 12 conditioning points"),
+    ball_swap.NAME: (ball_swap.run,
+                     "thesis 'Dexterous Manipulation with a Robotic Hand' Figs. 15-18: ball "
+                     "swapping by a simulated demonstrator, cycle choice, PCA, rhythmic DMP, "
+                     "speed-up"),
     agilus_teleop.NAME: (agilus_teleop.run,
                          "thesis 'Dexterous Manipulation with a Robotic Hand' Figs. 12-13: the "
                          "KR AGILUS under Algorithm 1's relative PD, delay test, teleoperation"),

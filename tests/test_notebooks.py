@@ -188,7 +188,7 @@ def test_soft_arm_promp(run_notebook):
 def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
               "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb",
-              "soft_arm_promp.ipynb"}
+              "soft_arm_promp.ipynb", "hand_sensorless_grasp.ipynb", "ball_swapping.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested
 
 
@@ -211,3 +211,17 @@ def test_hand_sensorless_grasp(run_notebook):
     assert number_after(text, "stiff / soft grip torque:") > 1.2
     assert "FAILS" not in text
     assert images(nb) >= 5
+
+
+def test_ball_swapping(run_notebook):
+    nb = run_notebook("ball_swapping.ipynb")
+    text = printed(nb)
+    # arm 6 + hand 20 + two free balls 12
+    assert number_after(text, "velocities (arm + hand + balls):") == 38
+    # the hand alone keeps the balls and does not swap them (the thesis' premise)
+    assert "hand alone: balls kept: True  swapped: False" in text
+    # the teleoperation loop follows the tracker's roll within a few degrees
+    assert 0 <= number_after(text, "teleoperation RMS roll error [deg]:") < 3.0
+    # one joint rocks in the scripted cycle: the first component carries it all
+    assert number_after(text, "variance share of PC1 [%]:") > 99.0
+    assert images(nb) >= 4

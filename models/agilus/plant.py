@@ -5,6 +5,7 @@ PD on every actuator (the KUKA controller's servo), gravity compensated by the s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Cylinder, SceneGraph
@@ -36,6 +37,8 @@ class AgilusPlant:
     #: KUKA's $FLANGE: at the end of link 6, z out of the flange, x along the robot's at home.
     flange: Frame
     description: AgilusDescription
+    #: What ``add_payload`` returned (e.g. a hand and objects mounted on the flange), or None.
+    payload: object = None
 
     @property
     def joints(self) -> list[RevoluteJoint]:
@@ -96,16 +99,28 @@ def add_agilus(plant: MultibodyPlant, description: AgilusDescription = AgilusDes
 
 
 def make_agilus_plant(description: AgilusDescription = AgilusDescription(), *,
-                      time_step: float = 1e-3, builder: DiagramBuilder | None = None
+                      time_step: float = 1e-3, builder: DiagramBuilder | None = None,
+                      add_payload: Callable | None = None, load: SpatialInertia | None = None
                       ) -> AgilusPlant:
-    """The arm alone in a finalized plant: with ``builder``, registered with a SceneGraph in
+    """The arm in a finalized plant: with ``builder``, registered with a SceneGraph in
     it (for visualisation and contact); without, a bare plant (a controller's model).
-    ``time_step`` > 0 (SAP, the default 1 ms) is what the servo's implicit PD needs."""
+    ``time_step`` > 0 (SAP, the default 1 ms) is what the servo's implicit PD needs.
+
+    ``add_payload(plant, flange, scene_graph)``, called before ``Finalize``, mounts what the
+    arm carries (a hand, objects); its return value is kept as ``payload``. ``load``: a
+    rigid load welded to the flange instead (KUKA's load data: mass, centre of mass and
+    inertia about it in the flange frame), for a controller's model of the loaded arm."""
     time_step = check_plant_time_step(time_step, "make_agilus_plant")
     if builder is not None:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step)
     else:
         plant, scene_graph = MultibodyPlant(time_step), None
     arm, flange = add_agilus(plant, description)
+    payload = None
+    if load is not None:
+        body = plant.AddRigidBody("load", arm, load)
+        plant.WeldFrames(flange, body.body_frame(), RigidTransform())
+    if add_payload is not None:
+        payload = add_payload(plant, flange, scene_graph)
     plant.Finalize()
-    return AgilusPlant(plant, scene_graph, arm, flange, description)
+    return AgilusPlant(plant, scene_graph, arm, flange, description, payload)

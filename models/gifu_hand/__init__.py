@@ -23,8 +23,8 @@ Example::
 
 from .description import ACTUATED, COUPLED, FINGERS, JOINTS, HandDescription, coupling_matrices
 from .objects import add_ball, add_fixed_bar, add_fixed_block, add_free_box
-from .plant import HandPlant, hand_model_plant, make_hand_plant, model_errors
+from .plant import HandPlant, add_hand, hand_model_plant, make_hand_plant, model_errors
 
 __all__ = ["ACTUATED", "COUPLED", "FINGERS", "JOINTS", "HandDescription", "coupling_matrices",
-           "HandPlant", "hand_model_plant", "make_hand_plant", "model_errors",
+           "HandPlant", "add_hand", "hand_model_plant", "make_hand_plant", "model_errors",
            "add_ball", "add_fixed_bar", "add_fixed_block", "add_free_box"]

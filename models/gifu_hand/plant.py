@@ -11,8 +11,8 @@ from pydrake.geometry import Box, Capsule, CollisionFilterDeclaration, SceneGrap
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import (AddMultibodyPlantSceneGraph, CoulombFriction,
                                      DiscreteContactApproximation, MultibodyPlant)
-from pydrake.multibody.tree import (FixedOffsetFrame, Frame, ModelInstanceIndex, RevoluteJoint, RigidBody,
-                                    RotationalInertia, SpatialInertia, UnitInertia)
+from pydrake.multibody.tree import (FixedOffsetFrame, Frame, ModelInstanceIndex, RevoluteJoint,
+                                    RigidBody, RotationalInertia, SpatialInertia, UnitInertia)
 from pydrake.systems.framework import DiagramBuilder
 
 from mpdrake.systems.common.validation import check_plant_time_step
@@ -111,17 +111,27 @@ def _add_finger(plant, d: HandDescription, instance, palm: RigidBody, finger: st
     return bodies, parent_frame
 
 
-def _build(d: HandDescription, time_step: float, builder, errors: dict,
-           couplers: bool) -> HandPlant:
-    if builder is None:
-        plant, scene_graph = MultibodyPlant(time_step=time_step), None
-    else:
-        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
+def add_hand(plant: MultibodyPlant, description: HandDescription = HandDescription(), *,
+             scene_graph: SceneGraph | None = None, parent_frame: Frame | None = None,
+             X_PH: RigidTransform | None = None, couplers: bool = True,
+             errors: dict | None = None) -> tuple[ModelInstanceIndex, RigidBody,
+                                                  tuple[Frame, ...]]:
+    """Add the hand to ``plant`` before ``Finalize``: the palm welded to ``parent_frame`` at
+    ``X_PH`` (default: the world frame at ``description.palm_position`` rolled by
+    ``palm_roll``), the 20 joints, 16 motors and, with ``couplers``, the j4 = j3 couplers
+    (SAP only). With ``scene_graph`` the hand's own links are filtered from colliding with
+    each other (they overlap at their joints). Returns (model instance, palm, fingertips)."""
+    d, errors = description, errors or {}
     instance = plant.AddModelInstance("gifu_hand")
     palm = plant.AddRigidBody("palm", instance, SpatialInertia.SolidBoxWithMass(
         d.palm_mass, d.palm_length, d.palm_width, d.palm_thickness))
-    plant.WeldFrames(plant.world_frame(), palm.body_frame(), RigidTransform(
-        RotationMatrix.MakeXRotation(d.palm_roll), list(d.palm_position)))
+    if parent_frame is None:
+        parent_frame = plant.world_frame()
+        if X_PH is None:
+            X_PH = RigidTransform(RotationMatrix.MakeXRotation(d.palm_roll),
+                                  list(d.palm_position))
+    plant.WeldFrames(parent_frame, palm.body_frame(),
+                     RigidTransform() if X_PH is None else X_PH)
     _geometry(plant, palm, RigidTransform(), Box(d.palm_length, d.palm_width,
                                                  d.palm_thickness), "palm", _DARK)
     bodies, tips = [palm], []
@@ -131,13 +141,24 @@ def _build(d: HandDescription, time_step: float, builder, errors: dict,
         tips.append(tip)
     if couplers:
         for follower, leader in COUPLED.items():
-            plant.AddCouplerConstraint(plant.GetJointByName(follower),
-                                       plant.GetJointByName(leader), 1.0, 0.0)
+            plant.AddCouplerConstraint(plant.GetJointByName(follower, instance),
+                                       plant.GetJointByName(leader, instance), 1.0, 0.0)
     if scene_graph is not None:
         # No self-contact: the hand's links overlap at their joints by construction.
         scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(
             plant.CollectRegisteredGeometries(bodies)))
-    return HandPlant(plant, scene_graph, instance, tuple(tips), np.zeros(0), np.zeros(0), d)
+    return instance, palm, tuple(tips)
+
+
+def _build(d: HandDescription, time_step: float, builder, errors: dict,
+           couplers: bool) -> HandPlant:
+    if builder is None:
+        plant, scene_graph = MultibodyPlant(time_step=time_step), None
+    else:
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
+    instance, _, tips = add_hand(plant, d, scene_graph=scene_graph, couplers=couplers,
+                                 errors=errors)
+    return HandPlant(plant, scene_graph, instance, tips, np.zeros(0), np.zeros(0), d)
 
 
 def _finalized(hand: HandPlant, finalize: bool) -> HandPlant:

@@ -1,0 +1,226 @@
+"""The ball-swapping world of the Dexterous Manipulation thesis' Chapter 4 (its Fig. 14): the
+16-DOF hand on the KR AGILUS flange, palm up, two balls in the palm, all in one SAP plant at
+1 ms; the hand's motors follow the finger sines (F32) through SAP's implicit PD; the arm runs
+the thesis' RSI loop (``diagrams.agilus``) in joint or Cartesian mode.
+
+    arm goal ─► build_agilus_rsi (Algorithm 1 ─► KUKA servo) ─┐
+    finger sines (TrajectorySource, [q; v] of 16 motors) ──────┼─► plant: arm + hand + balls
+                                                               └─► BallsInPalm ─► log
+
+Contact model (stated assumptions, the thesis gives none): point contact under SAP, the balls
+with a point stiffness of ``BALL_STIFFNESS`` N/m, a relaxation time of ``BALL_RELAXATION`` s and
+friction 0.6/0.5 (static/dynamic); the hand's links keep their rubber-like 0.8/0.8 and
+Drake's default stiffness; the pair's friction is Drake's combination 2μ₁μ₂/(μ₁+μ₂).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import AddContactMaterial, ProximityProperties, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import CoulombFriction, DiscreteContactApproximation
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.tree import PdControllerGains, SpatialInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from mpdrake.models.agilus import AgilusDescription
+from mpdrake.models.gifu_hand import ACTUATED, HandDescription, add_hand
+from mpdrake.systems.tracker_teleop.controller import RSI_CYCLE
+
+from .agilus import AgilusRsi, build_agilus_rsi
+
+TIME_STEP = 1e-3                 # s, SAP
+BALL_RADIUS = 0.0125             # m: 25 mm balls, two span 2/3 of the 76 mm finger row
+BALL_MASS = 0.040                # kg (a metal-cored 25 mm ball; assumed)
+BALL_STIFFNESS = 2.0e4           # N/m, point contact (assumed)
+BALL_RELAXATION = 0.01           # s, SAP's linear dissipation (assumed)
+BALL_FRICTION = CoulombFriction(0.6, 0.5)
+#: The palm's pose on the flange: palm x (wrist → fingers) along the flange's z, palm normal
+#: (the side the fingers curl to) up at the arm's home, centre 70 mm out (a 20 mm adapter).
+X_FLANGE_PALM = RigidTransform(RotationMatrix.MakeYRotation(-np.pi / 2), [0.0, 0.0, 0.070])
+#: The motors' PD on their joints (SAP implicit, within the 0.294 N·m effort limit): N·m/rad,
+#: N·m·s/rad (assumed; the hand's own controller is not described for Ch. 4).
+HAND_KP, HAND_KD = 1.0, 0.03
+#: The balls' start in the palm frame: side by side across the palm, resting on its face.
+BALLS_START = np.array([[0.04, 0.015, 0.0125 + BALL_RADIUS],
+                        [0.04, -0.015, 0.0125 + BALL_RADIUS]])
+
+
+@dataclass(frozen=True)
+class SwapPayload:
+    """What ``add_hand_and_balls`` mounted: the hand's instance and palm, the two balls."""
+
+    hand: object
+    palm: object
+    balls: tuple
+
+
+def add_hand_and_balls(plant, flange, scene_graph, hand: HandDescription = HandDescription()
+                       ) -> SwapPayload:
+    """The ``add_payload`` of ``build_agilus_rsi``: the hand welded at ``X_FLANGE_PALM``, its
+    motors under SAP's PD (``HAND_KP``, ``HAND_KD``), and the two free balls."""
+    instance, palm, _ = add_hand(plant, hand, scene_graph=scene_graph, parent_frame=flange,
+                                 X_PH=X_FLANGE_PALM)
+    for name in ACTUATED:
+        plant.GetJointActuatorByName(name, instance).set_controller_gains(
+            PdControllerGains(p=HAND_KP, d=HAND_KD))
+    balls = []
+    for k, color in enumerate(([0.9, 0.2, 0.2, 1.0], [0.2, 0.4, 0.9, 1.0])):
+        model = plant.AddModelInstance(f"ball_{k}")
+        body = plant.AddRigidBody(f"ball_{k}", model, SpatialInertia.SolidSphereWithMass(
+            BALL_MASS, BALL_RADIUS))
+        if plant.geometry_source_is_registered():
+            props = ProximityProperties()
+            AddContactMaterial(point_stiffness=BALL_STIFFNESS, friction=BALL_FRICTION,
+                               properties=props)
+            props.AddProperty("material", "relaxation_time", BALL_RELAXATION)
+            plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(BALL_RADIUS),
+                                            f"ball_{k}_collision", props)
+            plant.RegisterVisualGeometry(body, RigidTransform(), Sphere(BALL_RADIUS),
+                                         f"ball_{k}_visual", np.array(color))
+        balls.append(body)
+    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
+    return SwapPayload(instance, palm, tuple(balls))
+
+
+class BallsInPalm(LeafSystem):
+    """Input ``body_poses`` (the plant's); output ``balls_in_palm`` (6): both balls' centres
+    in the palm frame, p_P = X_WP⁻¹ p_W."""
+
+    def __init__(self, plant, payload: SwapPayload) -> None:
+        super().__init__()
+        self._palm = int(payload.palm.index())
+        self._balls = [int(b.index()) for b in payload.balls]
+        self.body_poses_input = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate())
+        self.balls_output = self.DeclareVectorOutputPort("balls_in_palm", 6, self._calc)
+
+    def _calc(self, context, out) -> None:
+        poses = self.body_poses_input.Eval(context)
+        X_PW = poses[self._palm].inverse()
+        p = np.concatenate([X_PW.multiply(poses[b].translation()) for b in self._balls])
+        if not np.all(np.isfinite(p)):
+            raise ValueError("BallsInPalm: non-finite body pose")
+        out.SetFromVector(p)
+
+
+@dataclass(frozen=True, eq=False)
+class BallSwapWorld:
+    """What :func:`build_ball_swap_world` built; ``rsi`` runs it like the bare arm."""
+
+    rsi: AgilusRsi
+    payload: SwapPayload
+    hand_start: np.ndarray   # the 16 motor angles at the reference's start
+
+    def set_balls(self, context, balls_in_palm: np.ndarray | None = None) -> None:
+        """Place the balls (2 × 3, palm frame; default ``BALLS_START``) at rest, relative to
+        the palm at the arm's and hand's present posture in ``context`` (the diagram's)."""
+        plant = self.rsi.robot.plant
+        pc = plant.GetMyMutableContextFromRoot(context)
+        X_WP = plant.EvalBodyPoseInWorld(pc, self.payload.palm)
+        start = BALLS_START if balls_in_palm is None else np.asarray(balls_in_palm, float)
+        for body, p in zip(self.payload.balls, start):
+            plant.SetFreeBodyPose(pc, body, RigidTransform(X_WP.multiply(p)))
+            plant.SetFreeBodySpatialVelocity(pc, body, SpatialVelocity.Zero())
+
+    def set_hand(self, context, motors: np.ndarray | None = None) -> None:
+        """Put the hand's joints at ``motors`` (16, default ``hand_start``; j4 = j3)."""
+        plant = self.rsi.robot.plant
+        pc = plant.GetMyMutableContextFromRoot(context)
+        q = self.hand_start if motors is None else np.asarray(motors, float)
+        for name, value in zip(ACTUATED, q):
+            plant.GetJointByName(name, self.payload.hand).set_angle(pc, value)
+            if name.endswith("_j3") and not name.startswith("thumb"):
+                plant.GetJointByName(name[:-1] + "4", self.payload.hand).set_angle(pc, value)
+
+
+    def run(self, duration: float, balls_in_palm: np.ndarray | None = None
+            ) -> dict[str, np.ndarray]:
+        """Simulate from the arm's home, the hand at its reference's first sample and the
+        balls at rest at ``balls_in_palm``; the logs as ``AgilusRsi.run`` gives them, with
+        ``balls`` (T × 6, palm frame)."""
+        simulator = Simulator(self.rsi.diagram)
+        context = simulator.get_mutable_context()
+        self.rsi.initialize(context)
+        self.set_hand(context, self.hand_start)
+        self.set_balls(context, balls_in_palm)
+        simulator.AdvanceTo(float(duration))
+        out = {}
+        for name, log in self.rsi.logs.items():
+            data = log.FindLog(simulator.get_context())
+            out["t"] = data.sample_times().copy()
+            out[name] = data.data().T.copy()
+        return out
+
+
+def joint_goal(t, Q):
+    """A ``goal_factory`` for joint mode: the joint angles Q (T × 6) at times t, linearly
+    interpolated (Drake's TrajectorySource)."""
+    trajectory = PiecewisePolynomial.FirstOrderHold(np.asarray(t, float),
+                                                    np.asarray(Q, float).T)
+
+    def factory(builder):
+        source = builder.AddSystem(TrajectorySource(trajectory))
+        source.set_name("arm_goal")
+        return source.get_output_port()
+    return factory
+
+
+def hand_reference(t, q, v) -> PiecewisePolynomial:
+    """The motors' desired state [q; v] (32) at times t, linearly interpolated."""
+    return PiecewisePolynomial.FirstOrderHold(np.asarray(t, float),
+                                              np.hstack([q, v]).T)
+
+
+def hand_load(hand: HandDescription = HandDescription()) -> SpatialInertia:
+    """KUKA load data for the hand (what the servo's gravity compensation knows): its total
+    mass at the palm centre, a box's inertia (an approximation of the controller's model)."""
+    mass = hand.palm_mass + 5 * sum(hand.link_masses)
+    box = SpatialInertia.SolidBoxWithMass(mass, 0.1, 0.1, 0.05).CalcRotationalInertia()
+    return SpatialInertia.MakeFromCentralInertia(mass, X_FLANGE_PALM.translation(), box)
+
+
+def build_ball_swap_world(goal_factory, hand_reference: PiecewisePolynomial, *,
+                          mode: str = "joint",
+                          description: AgilusDescription = AgilusDescription(),
+                          hand: HandDescription = HandDescription(),
+                          time_step: float = TIME_STEP, cycle: float = RSI_CYCLE,
+                          meshcat=None) -> BallSwapWorld:
+    """The world under the RSI loop in ``mode``. ``goal_factory(builder)`` adds the arm's
+    goal source to the builder and returns its output port (6: joints, or the Cartesian goal);
+    ``hand_reference``: the 16 motors' [q; v] (32) over time (``systems.ball_swap.fingers``).
+    Logs (every ``cycle``): the RSI's and ``balls`` (6, palm frame), ``hand`` (the plant's
+    hand state). ``meshcat``: a Meshcat to draw the world in (Drake's MeshcatVisualizer)."""
+    if time_step > 1e-3:
+        raise ValueError(f"the swap needs SAP at <= 1 ms, got time_step={time_step}")
+    builder = DiagramBuilder()
+    goal = goal_factory(builder)
+    payload = {}
+
+    def mount(plant, flange, scene_graph):
+        payload["p"] = add_hand_and_balls(plant, flange, scene_graph, hand)
+        return payload["p"]
+
+    def extend(builder, robot):
+        plant, p = robot.plant, robot.payload
+        source = builder.AddSystem(TrajectorySource(hand_reference))
+        source.set_name("finger_sines")
+        builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(p.hand))
+        balls = builder.AddSystem(BallsInPalm(plant, p))
+        balls.set_name("balls_in_palm")
+        builder.Connect(plant.get_body_poses_output_port(), balls.body_poses_input)
+        if meshcat is not None:
+            from pydrake.geometry import MeshcatVisualizer
+            MeshcatVisualizer.AddToBuilder(builder, robot.scene_graph, meshcat)
+        return {"balls": LogVectorOutput(balls.balls_output, builder, cycle)}
+
+    rsi = build_agilus_rsi(goal, builder=builder, mode=mode, description=description,
+                           cycle=cycle, time_step=time_step, add_payload=mount,
+                           load=hand_load(hand), extend=extend)
+    start = hand_reference.value(hand_reference.start_time()).ravel()[:len(ACTUATED)]
+    return BallSwapWorld(rsi, payload["p"], start)

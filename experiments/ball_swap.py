@@ -1,0 +1,295 @@
+"""The thesis "Dexterous Manipulation with a Robotic Hand", Ch. 4 (Figs. 15-18): human-in-the-
+loop ball swapping distilled into an autonomous policy, then sped up.
+
+1. **Hand alone**: the still arm, the finger sines of Sec. 4.1 (one run of ``CYCLES`` cycles).
+2. **Learning session** (Fig. 15): the simulated demonstrator (plainly simulated:
+   ``systems.ball_swap.demonstrator``) steers the arm in Cartesian mode through the tracker
+   chain, trials of two 4 s cycles, learning by a (1+1) evolution strategy; the joint angles
+   are recorded.
+3. **Cycle selection** (Fig. 16): 4 s cycles of the recording; each cycle that swapped in the
+   recording (a pre-screen of ours: one that failed there is not replayed) is replayed 10
+   times in joint mode with the 1 s linear reset, stopping at its first failure; the
+   flattest of those that never failed is chosen (none: the one with the most successful
+   replays, reported).
+4. **PCA and DMP** (Figs. 17-18): linear PCA of the chosen cycle, a rhythmic DMP on the
+   first component, inverse PCA: the autonomous policy, run 10 times with the balls' start
+   perturbed by up to ±``PERTURBATION`` m in x and y (uniform, ``random_state``).
+5. **Speed-up**: the policy at each tempo factor of ``TEMPOS`` (DMP tempo and finger ω
+   together), ``TEMPO_RUNS`` perturbed runs each; the largest factor at which every run
+   swapped in every cycle (thesis 2.1×).
+
+6. **A check of the distillation** (not the method): steps 4-5 also from the scripted cycle
+   that validated the world (``diagrams.ball_swap.scripted_palm_motion``), reported beside.
+
+A run "swaps" when every judged cycle swaps (``systems.ball_swap.detector``).
+
+Must hold (thresholds from the task before the runs): the hand alone swaps in no cycle; the
+autonomous policy succeeds in at least 9 of 10 perturbed runs; the policy from the first
+component alone swaps (and its share of the variance is reported beside the thesis' 99.2 %);
+the largest reliable speed-up is reported with the success rate per tempo (and is ≥ 1).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mpdrake.sweep import Stage, Sweep
+from mpdrake.systems.ball_swap import cycles, detector
+from mpdrake.systems.ball_swap.policy import fit_policy
+
+from . import summary as report
+from .ball_swap_stages import PolicySpec, ReplaySpec, SessionSpec, execute, replay, session
+
+NAME = "ball-swap"
+THESIS_SHARE, THESIS_SPEEDUP = 0.992, 2.1
+TRIALS, QUICK_TRIALS = 20, 2
+REPLAYS, QUICK_REPLAYS = 10, 2
+MAX_REPLAYED, QUICK_MAX_REPLAYED = 6, 1
+POLICY_RUNS, QUICK_POLICY_RUNS = 10, 2
+TEMPOS, QUICK_TEMPOS = (1.0, 1.5, 2.0, 2.1, 2.5, 3.0), (1.0, 2.0)
+TEMPO_RUNS, QUICK_TEMPO_RUNS = 4, 1
+CYCLES = 2                 # judged cycles of a policy run (after a 1 s settle)
+PERTURBATION = 0.003       # m
+MIN_SUCCESSES = 9          # of 10
+
+
+@dataclass
+class BallSwapResult(report.Reported):
+    hand_alone: dict
+    session: dict
+    replays: dict
+    chosen: int | None
+    fallback: bool
+    share: np.ndarray
+    policy_runs: list
+    tempo_runs: dict
+    settings: dict
+    wall: float = 0.0
+    files: dict = field(default_factory=dict)
+    #: the same policy runs from the scripted validation cycle (runs, {tempo: runs})
+    scripted: tuple = ((), {})
+    paper = report.DEXTEROUS_THESIS
+    figure = "Figs. 15-18 (ball swapping: session, chosen cycle, PCA, DMP, speed-up)"
+
+    @property
+    def policy_successes(self) -> int:
+        return sum(all(r["swaps"]) for r in self.policy_runs)
+
+    def success_rate(self, tempo: float) -> float:
+        return _rate(self.tempo_runs[tempo])
+
+    @property
+    def largest_reliable(self) -> float:
+        return _largest_reliable(self.tempo_runs)
+
+    def headline(self) -> list[report.Headline]:
+        s = self.session
+        return [
+            report.Headline("hand alone: cycles swapped", float(sum(self.hand_alone["swaps"])),
+                            0.0, "cycles", "the thesis: the hand alone completely fails"),
+            report.Headline("session: cycles swapped / recorded",
+                            float(np.sum(s["scores"])),
+                            None, f"of {len(s['scores']) * s['cycles_per_trial']}"),
+            report.Headline("cycles surviving all replays",
+                            float(sum(all(v) and len(v) == self.settings["replays"]
+                                      for v in self.replays.values())), None, "cycles"),
+            report.Headline("first component's share of the variance",
+                            100 * float(self.share[0]), 100 * THESIS_SHARE, "%"),
+            report.Headline("autonomous policy: successful runs", float(self.policy_successes),
+                            None, f"of {len(self.policy_runs)}", "thesis: succeeded"),
+            report.Headline("largest reliable speed-up", self.largest_reliable,
+                            THESIS_SPEEDUP, "x"),
+            report.Headline("policy from the scripted validation cycle: successful runs",
+                            float(sum(all(r["swaps"]) for r in self.scripted[0])), None,
+                            f"of {len(self.scripted[0])}", "not the method: a check of the "
+                            "distillation on a cycle that swaps"),
+            report.Headline("policy from the scripted validation cycle: largest reliable "
+                            "speed-up", _largest_reliable(self.scripted[1]), THESIS_SPEEDUP,
+                            "x")]
+
+    def must_hold(self) -> list[report.MustHold]:
+        n = len(self.policy_runs)
+        need = MIN_SUCCESSES if n == 10 else int(np.ceil(0.9 * n))
+        rates = ", ".join(f"{k:g}x: {self.success_rate(k):.2f}" for k in sorted(self.tempo_runs))
+        return [
+            report.MustHold("the hand alone (still arm, finger sines) swaps in no cycle",
+                            float(sum(self.hand_alone["swaps"])), 0.0, "<="),
+            report.MustHold(f"the autonomous policy swaps in at least {need} of {n} runs with "
+                            "the balls' start perturbed", float(self.policy_successes),
+                            float(need), ">="),
+            report.MustHold("the policy from the first principal component alone swaps "
+                            f"(share {100 * self.share[0]:.1f} %, thesis 99.2 %): its "
+                            "unperturbed run", float(all(self.policy_runs[0]["swaps"])),
+                            1.0, ">="),
+            report.MustHold(f"the largest reliable speed-up is at least 1 (rates {rates})",
+                            self.largest_reliable, 1.0, ">=")]
+
+    def summary(self) -> str:
+        lines = [f"{h.name}: {h.value:.3g} {h.unit}" + (f" (thesis {h.paper:g})"
+                                                       if h.paper is not None else "")
+                 for h in self.headline()]
+        return "\n".join(lines + [m.line() for m in self.must_hold()])
+
+
+def _rate(runs) -> float:
+    return float(np.mean([all(r["swaps"]) for r in runs]))
+
+
+def _largest_reliable(tempo_runs: dict) -> float:
+    """The largest tempo factor before the first one at which a run failed (0: none)."""
+    ok = 0.0
+    for k in sorted(tempo_runs):
+        if _rate(tempo_runs[k]) < 1.0:
+            break
+        ok = k
+    return ok
+
+
+def _scripted_cycle():
+    """The second 4 s cycle of the scripted motion that validated the world (joint goals)."""
+    from mpdrake.diagrams.ball_swap import scripted_palm_motion
+    t = np.arange(0.0, 2 * cycles.PERIOD + 1e-9, 4e-3)
+    return cycles.cut_cycles(t, scripted_palm_motion(t))[1]
+
+
+def _offsets(n: int, rng) -> list:
+    """n perturbations of the balls' start (2 × 3, m), the first one none."""
+    out = [np.zeros((2, 3))]
+    for _ in range(n - 1):
+        d = np.zeros((2, 3))
+        d[:, :2] = rng.uniform(-PERTURBATION, PERTURBATION, (2, 2))
+        out.append(d)
+    return out
+
+
+def run(out_dir: str | Path = "out/ball-swap", *, quick: bool = False, random_state: int = 0,
+        progress: bool = True, workers: int | None = None, scheduler: str | None = None,
+        backend: str | None = None) -> BallSwapResult:
+    from .ball_swap_plots import plots
+    start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    trials = QUICK_TRIALS if quick else TRIALS
+    repeats = QUICK_REPLAYS if quick else REPLAYS
+    max_replayed = QUICK_MAX_REPLAYED if quick else MAX_REPLAYED
+    n_policy = QUICK_POLICY_RUNS if quick else POLICY_RUNS
+    tempos = QUICK_TEMPOS if quick else TEMPOS
+    tempo_runs = QUICK_TEMPO_RUNS if quick else TEMPO_RUNS
+    sweep = Sweep(backend=backend, workers=workers, scheduler=scheduler, results_dir=out,
+                  progress=progress, label="ball-swap")
+    hand_alone = _hand_alone()
+    chosen_box: dict = {}
+
+    def replay_specs(results):
+        rec = results["session"][0]
+        t, Q, B = (np.array(rec[k]) for k in ("t_full", "q_full", "balls_full"))
+        cut = cycles.cut_cycles(t, Q)
+        swapped = [detector.cycle_swaps(t, B, k * cycles.PERIOD, cycles.PERIOD, 1)[0]
+                   for k in range(len(cut))]
+        picked = [k for k in range(len(cut)) if swapped[k]][-max_replayed:]
+        chosen_box.update(cut=cut, swapped=swapped, picked=picked, t=t, B=B)
+        return [ReplaySpec(k, tuple(map(float, cut[k][0])), tuple(map(tuple, cut[k][1])),
+                           tuple(map(tuple, B[np.searchsorted(t, k * cycles.PERIOD - 1e-9)]
+                                     .reshape(2, 3))), repeats) for k in picked]
+
+    def policy_specs(results):
+        verdicts = {r["cycle"]: r["verdicts"] for r in results["replays"]}
+        chosen, fallback = _choose(chosen_box, verdicts, repeats)
+        chosen_box.update(chosen=chosen, fallback=fallback, verdicts=verdicts)
+        cycles_by_source = {"scripted": _scripted_cycle()}
+        if chosen is not None:
+            cycles_by_source["demonstrator"] = chosen_box["cut"][chosen]
+        specs = []
+        for source, (t_c, Q_c) in sorted(cycles_by_source.items()):
+            base = (tuple(map(float, t_c)), tuple(map(tuple, Q_c)), 1)
+            offsets = _offsets(n_policy, np.random.default_rng(random_state))
+            specs += [PolicySpec(*base, 1.0, tuple(map(tuple, d)), CYCLES, source=source)
+                      for d in offsets]
+            for k in tempos:
+                specs += [PolicySpec(*base, float(k), tuple(map(tuple, d)), CYCLES,
+                                     source=source)
+                          for d in _offsets(tempo_runs, np.random.default_rng(
+                              [random_state, int(100 * k)]))]
+        return specs
+
+    results = sweep.run([Stage("session", session, [SessionSpec(trials, 2, random_state)]),
+                         Stage("replays", replay, replay_specs),
+                         Stage("policy", execute, policy_specs)])
+    rec = results["session"][0]
+    rec["cycles_per_trial"] = 2
+    chosen = chosen_box.get("chosen")
+    share = np.full(6, np.nan)
+    if chosen is not None:
+        share = fit_policy(*chosen_box["cut"][chosen]).pca.share
+    split = {}
+    for source in ("demonstrator", "scripted"):
+        runs = [r for r in results["policy"] if r["source"] == source]
+        by_tempo: dict = {}
+        for r in runs[n_policy:]:
+            by_tempo.setdefault(r["tempo"], []).append(r)
+        split[source] = (runs[:n_policy], by_tempo)
+    policy_runs, by_tempo = split["demonstrator"]
+    result = BallSwapResult(hand_alone, rec, chosen_box.get("verdicts", {}), chosen,
+                            bool(chosen_box.get("fallback", False)), share,
+                            policy_runs or [{"swaps": [False]}],
+                            by_tempo or {1.0: [{"swaps": [False]}]}, settings={
+        "trials": trials, "cycles_per_trial": 2, "replays": repeats,
+        "max_replayed_cycles": max_replayed, "policy_runs": n_policy, "tempos": list(tempos),
+        "tempo_runs": tempo_runs, "judged_cycles": CYCLES, "perturbation_m": PERTURBATION,
+        "plant_time_step_s": 1e-3, "rsi_cycle_s": 4e-3, "random_state": random_state,
+        "chosen_cycle": chosen, "chosen_by_fallback": bool(chosen_box.get("fallback", False)),
+        "cycles_swapped_in_recording": chosen_box.get("swapped"),
+        "replayed_cycles": chosen_box.get("picked")})
+    result.scripted = split["scripted"]
+    result.files.update(plots(out, result, chosen_box))
+    if chosen is not None:
+        result.files["replay"] = _html_replay(out / "replay.html", chosen_box["cut"][chosen],
+                                              1)
+    result.wall = time.perf_counter() - start
+    result.files["summary"] = report.write(out, NAME, result, quick=quick)
+    return result
+
+
+def _choose(box: dict, verdicts: dict, repeats: int) -> tuple[int | None, bool]:
+    if not verdicts:
+        return None, False
+    cut = box["cut"]
+    survivors = [k for k, v in verdicts.items() if len(v) == repeats and all(v)]
+    if survivors:
+        return min(survivors, key=lambda k: cycles.acceleration_cost(*cut[k])), False
+    best = max(sum(v) for v in verdicts.values())
+    tied = [k for k, v in verdicts.items() if sum(v) == best]
+    return min(tied, key=lambda k: cycles.acceleration_cost(*cut[k])), True
+
+
+def _html_replay(path: Path, cycle, n_cycles: int) -> Path:
+    """The autonomous policy's unperturbed run drawn in Meshcat, saved as one HTML file."""
+    from pydrake.geometry import Meshcat
+
+    from mpdrake.diagrams.ball_swap import policy_run
+    meshcat = Meshcat()
+    meshcat.StartRecording(set_visualizations_while_recording=False)
+    policy_run(fit_policy(*cycle), n_cycles, meshcat=meshcat)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    path.write_text(meshcat.StaticHtml())
+    return path
+
+
+def _hand_alone() -> dict:
+    from mpdrake.diagrams.ball_swap import swap_arm
+    from mpdrake.diagrams.ball_swap_world import build_ball_swap_world, hand_reference, joint_goal
+    from mpdrake.systems.ball_swap.fingers import finger_sines
+    arm = swap_arm()
+    duration = 1.0 + CYCLES * cycles.PERIOD
+    t = np.arange(0.0, duration + 0.1, 4e-3)
+    q, v = finger_sines(t)
+    world = build_ball_swap_world(joint_goal(t, np.tile(arm.home, (t.size, 1))),
+                                  hand_reference(t, q, v), description=arm)
+    logs = world.run(duration)
+    return {"swaps": detector.cycle_swaps(logs["t"], logs["balls"], 1.0, cycles.PERIOD,
+                                          CYCLES), "kept": detector.kept(logs["balls"])}
