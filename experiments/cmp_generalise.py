@@ -107,12 +107,14 @@ class GeneraliseMassResult(report.Reported):
         return "\n".join(lines)
 
 
-def _cmp_text(cmp) -> str:
+def cmp_text(cmp) -> str:
+    """A CMP as its file's text (to pass between sweep stages)."""
     with tempfile.TemporaryDirectory() as tmp:
         return save_cmp(cmp, Path(tmp) / "cmp.json").read_text()
 
 
-def _cmp_from_text(text: str):
+def cmp_from_text(text: str):
+    """The CMP of ``cmp_text``'s text."""
     with tempfile.TemporaryDirectory() as tmp:  # load_cmp checks the file's checksum
         path = Path(tmp) / "cmp.json"
         path.write_text(text)
@@ -137,13 +139,13 @@ def run(out_dir: str | Path = "out/cmp-generalise-mass", *, quick: bool = False,
 
     def executions(results: dict) -> list[ExecutionRun]:
         learned = {r["mass_kg"]: r["cmp_file"] for r in results["learning"]}
-        examples = [({"mass_kg": m}, _cmp_from_text(learned[float(m)])) for m in train]
+        examples = [({"mass_kg": m}, cmp_from_text(learned[float(m)])) for m in train]
         generaliser = CmpGeneraliser.fit(examples)
         fitted["hyperparameters"] = {
             "noise_median": float(np.median(generaliser.process.noise)),
             "length_scale_median": float(np.median(generaliser.process.length_scale)),
             "outputs": int(generaliser.process.n_outputs)}
-        general = {m: _cmp_text(generaliser.generalise({"mass_kg": m})) for m in masses}
+        general = {m: cmp_text(generaliser.generalise({"mass_kg": m})) for m in masses}
         return [ExecutionRun("cmp", m, ks, files[m])
                 for files in (general, learned) for m in masses for ks in stiffnesses]
 

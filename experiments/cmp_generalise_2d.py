@@ -36,8 +36,8 @@ from mpdrake.systems.dmp.fit import fit_dmp
 from . import summary as report
 from .cmp_execution import (LEARNING_STIFFNESS, PLACE_TOLERANCE, ToolKinematics, execute,
                             learn_pick_and_place_cmp)
-from .cmp_generalise import _cmp_from_text, _cmp_text
-from .cmp_table1 import _per_thread
+from .cmp_generalise import cmp_from_text, cmp_text
+from .worker_cache import per_thread
 from .pick_place import pick_place_demo
 from .table2_result import HEIGHTS_MM, MASSES_KG, TRAIN_HEIGHTS_MM, TRAIN_MASSES_KG, Table2Result
 
@@ -104,18 +104,18 @@ def _demo_dmp(height_mm: float):
 def learn(spec: LearningRun2d) -> dict:
     """Sweep stage 1: the example CMP of ``spec`` as the text of its ``save_cmp`` file."""
     cmp, learning = learn_pick_and_place_cmp(_demo_dmp(spec.height_mm), spec.mass,
-                                             kinematics=_per_thread(ToolKinematics),
+                                             kinematics=per_thread(ToolKinematics),
                                              world=world(spec.height_mm, spec.mass))
     return {"height_mm": spec.height_mm, "mass_kg": spec.mass, "max_error_m": learning.max_error,
-            "cmp_file": _cmp_text(cmp)}
+            "cmp_file": cmp_text(cmp)}
 
 
 def execute_cell(spec: ExecutionRun2d) -> dict:
     """Sweep stage 2: e_m (m), success and the placement error (m) of one generalised CMP,
     its own DMP driving the arm; and how far from the query's place its goal holds the object
     (m)."""
-    cmp = _cmp_from_text(spec.cmp_file)
-    kinematics = _per_thread(ToolKinematics)
+    cmp = cmp_from_text(spec.cmp_file)
+    kinematics = per_thread(ToolKinematics)
     target = place(spec.height_mm)
     run_ = execute(cmp.dmp, "cmp", spec.stiffness, spec.mass, cmp=cmp, kinematics=kinematics,
                    world=world(spec.height_mm, spec.mass), place=target)
@@ -142,7 +142,7 @@ def run(out_dir: str | Path = "out/cmp-generalise-2d", *, quick: bool = False,
 
     def executions(results: dict) -> list[ExecutionRun2d]:
         examples = [({"height_mm": r["height_mm"], "mass_kg": r["mass_kg"]},
-                     _cmp_from_text(r["cmp_file"])) for r in results["learning"]]
+                     cmp_from_text(r["cmp_file"])) for r in results["learning"]]
         generaliser = CmpGeneraliser.fit(examples)
         process = generaliser.process
         fitted.update(noise_median=float(np.median(process.noise)),
@@ -150,7 +150,7 @@ def run(out_dir: str | Path = "out/cmp-generalise-2d", *, quick: bool = False,
                       outputs=int(process.n_outputs))
         fitted["learning_error_mm"] = [1e3 * r["max_error_m"] for r in results["learning"]]
         return [ExecutionRun2d(h, m, STIFFNESS,
-                               _cmp_text(generaliser.generalise({"height_mm": h, "mass_kg": m})))
+                               cmp_text(generaliser.generalise({"height_mm": h, "mass_kg": m})))
                 for h, m in queries]
 
     results = sweep.run([

@@ -16,7 +16,6 @@ identified-parameter errors, or the "unmodelled hand" ablation), the real robot'
 from __future__ import annotations
 
 import tempfile
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,7 @@ from .cmp_execution import (DWELL, LEARNING_STIFFNESS, PLACE_TOLERANCE, ToolKine
 from .error_floor import EXECUTION, LEARNING, PAPER_FLOOR, ErrorFloor
 from .pick_place import pick_place_demo
 from .table1_result import APPROACHES, LABELS, MASSES, PAPER_MEAN, STIFFNESSES, Table1Result
+from .worker_cache import per_thread
 
 NAME = "cmp-table1"
 FLOOR_NAME = "cmp-table1-floor"
@@ -100,8 +100,8 @@ def learn(spec: LearningRun) -> dict:
     """Sweep stage 1: the CMP of ``spec.mass`` as the text of its ``save_cmp`` file."""
     setup = spec.setup
     world, rng = setup.world(LEARNING, spec.mass, setup.learning_stiffness)
-    cmp, learning = learn_pick_and_place_cmp(_per_thread(_demo_dmp), spec.mass,
-                                      kinematics=_per_thread(ToolKinematics),
+    cmp, learning = learn_pick_and_place_cmp(per_thread(_demo_dmp), spec.mass,
+                                      kinematics=per_thread(ToolKinematics),
                                       stiffness=setup.learning_stiffness, world=world,
                                       model=MODELS[setup.model],
                                       torque_noise=setup.floor.torque_noise, rng=rng)
@@ -121,8 +121,8 @@ def execute_cell(spec: ExecutionRun) -> dict:
             path.write_text(spec.cmp_file)
             cmp = load_cmp(path)
     world, _ = spec.setup.world(EXECUTION, spec.mass, spec.stiffness)
-    run_ = execute(_per_thread(_demo_dmp), spec.approach, spec.stiffness, spec.mass, cmp=cmp,
-                   kinematics=_per_thread(ToolKinematics), world=world,
+    run_ = execute(per_thread(_demo_dmp), spec.approach, spec.stiffness, spec.mass, cmp=cmp,
+                   kinematics=per_thread(ToolKinematics), world=world,
                    model=MODELS[spec.setup.model])
     return {"max_error_m": run_.max_error, "success": run_.success, "grasped": run_.grasped,
             "placement_error_m": run_.placement_error}
@@ -131,20 +131,6 @@ def execute_cell(spec: ExecutionRun) -> dict:
 def _demo_dmp():
     t, q = pick_place_demo()
     return fit_dmp(t, q, "denisa2016_discrete")
-
-
-_cache = threading.local()
-
-
-def _per_thread(factory):
-    """``factory()`` built once per worker thread: the DMP fit and the kinematics plant cost
-    more than a cell's bookkeeping, and a plant's context must not be shared by threads."""
-    built = getattr(_cache, "built", None)
-    if built is None:
-        built = _cache.built = {}
-    if factory not in built:
-        built[factory] = factory()
-    return built[factory]
 
 
 def sizes(quick: bool, masses=None, stiffnesses=None) -> tuple[tuple, tuple]:

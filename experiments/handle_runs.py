@@ -16,7 +16,6 @@ learned) over that period.
 from __future__ import annotations
 
 import tempfile
-import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,6 +29,7 @@ from mpdrake.systems.dmp.fit import fit_dmp
 
 from .cmp_execution import LEARNING_STIFFNESS, ToolKinematics
 from .handle_demo import DEMO_OMEGA, HEIGHTS, handle_demo
+from .worker_cache import per_thread
 
 #: Crank frequencies of the learning runs [rad/s]: "five different frequencies c_ω,
 #: ranging from 0.4 to 2 rad/s".
@@ -95,22 +95,11 @@ def saw_tooth(low: float, high: float, rise: float, fall: float, duration: float
     return PiecewisePolynomial.FirstOrderHold(np.array(times), np.array([values]))
 
 
-_cache = threading.local()
-
-
-def _per_thread(name, factory):
-    built = getattr(_cache, "built", None)
-    if built is None:
-        built = _cache.built = {}
-    if name not in built:
-        built[name] = factory()
-    return built[name]
-
-
 def demo_dmps() -> dict[float, object]:
     """The periodic DMP of each demonstration (``denisa2016_periodic``), by height."""
-    return _per_thread("dmps", lambda: {
-        h: fit_dmp(*handle_demo(h), "denisa2016_periodic", omega=DEMO_OMEGA) for h in HEIGHTS})
+    return per_thread(lambda: {
+        h: fit_dmp(*handle_demo(h), "denisa2016_periodic", omega=DEMO_OMEGA) for h in HEIGHTS},
+        key="demo_dmps")
 
 
 def goal_slope(height: float) -> np.ndarray:
@@ -193,7 +182,7 @@ def score(traces: dict, t0: float) -> dict:
     its RMS), the largest change of a commanded torque from one step to the next, and how
     the handle turned (crank turns against the turns of the DMP's phase, the slowest crank
     rate, the height gained)."""
-    kinematics = _per_thread("kinematics", ToolKinematics)
+    kinematics = per_thread(ToolKinematics)
     keep = traces["t"] >= t0 - 1e-9
     q, q_d = traces["state"][keep, :7], traces["reference"][keep, :7]
     error = np.linalg.norm(kinematics.positions(q) - kinematics.positions(q_d), axis=1)
@@ -214,7 +203,7 @@ def figure_traces(traces: dict, every: int = DECIMATE) -> dict:
     """The online run every ``every`` steps, for the Fig. 9 and Fig. 10 equivalents: joint 2
     (desired, actual), its commanded and feedforward torque, the queries, the true height,
     the TCP's x and z (actual, desired) and the crank axis height."""
-    kinematics = _per_thread("kinematics", ToolKinematics)
+    kinematics = per_thread(ToolKinematics)
     s = slice(None, None, every)
     p = kinematics.positions(traces["state"][s, :7])
     p_d = kinematics.positions(traces["reference"][s, :7])

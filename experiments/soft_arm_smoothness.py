@@ -116,10 +116,9 @@ def run_case(knowledge: SoftArmKnowledge, n: int) -> SmoothnessCase:
     plan = plan_ellipse(knowledge, table2_ellipses(knowledge)[1], n)
     t = plan.window + np.arange(int(round(plan.period * RATE))) / RATE
     promp = np.asarray(plan.actuation(t), float)
-    _, cpg_rate = steady_cpg_command(plan_to_targets(plan), plan.period, RATE)
+    cpg_theta, cpg_rate = steady_cpg_command(plan_to_targets(plan), plan.period, RATE)
     promp_rate = np.gradient(promp, t, axis=0)
     second = lambda x: np.diff(x, 2, axis=0) * RATE ** 2  # noqa: E731
-    cpg_theta, _ = steady_cpg_command(plan_to_targets(plan), plan.period, RATE)
     in_window = plan.times[(plan.times >= plan.window) & (plan.times < plan.window +
                                                           plan.period)]
     return SmoothnessCase(n, t, in_window, promp_rate, cpg_rate, second(promp),

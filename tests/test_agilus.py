@@ -12,6 +12,7 @@ from pydrake.systems.analysis import Simulator
 
 from mpdrake.experiments import agilus_teleop
 from mpdrake.models import AgilusDescription, make_agilus_plant
+from mpdrake.systems.common.quaternion import quaternion_multiply
 from mpdrake.systems.tracker_teleop import mapping, relative_pd
 from mpdrake.systems.tracker_teleop.controller import RelativePdController
 from mpdrake.systems.tracker_teleop.relative_pd import JOINT_GAINS, RelativePdGains
@@ -63,7 +64,7 @@ def test_zyx_euler_and_quaternions_agree_with_drake():
         b = RNG.normal(size=4)
         b /= np.linalg.norm(b)
         # right division undoes a right multiplication: (q b) / b = q
-        np.testing.assert_allclose(mapping.right_divide(mapping.multiply(q, b), b), q,
+        np.testing.assert_allclose(mapping.right_divide(quaternion_multiply(q, b), b), q,
                                    atol=1e-12)
 
 
@@ -77,8 +78,8 @@ def test_the_target_is_the_hands_motion_since_t0_in_the_robots_frame():
     np.testing.assert_allclose(offsets.target(P_b, Q_b, P_h0, Q_h0), 0, atol=1e-12)
     d, theta = np.array([0.03, -0.05, 0.02]), 0.3
     for axis in np.eye(3):
-        Q_h = mapping.multiply(axis_angle_quaternion(theta * axis), Q_h0)
-        target = offsets.target(P_b, Q_b, P_h0 + d, mapping.multiply(
+        Q_h = quaternion_multiply(axis_angle_quaternion(theta * axis), Q_h0)
+        target = offsets.target(P_b, Q_b, P_h0 + d, quaternion_multiply(
             axis_angle_quaternion(np.zeros(3)), Q_h))
         np.testing.assert_allclose(target[:3], R @ d, atol=1e-12)
         # Q_target = Q_h Q_b⁻¹ Q_b Q_h0⁻¹ = the rotation applied to the hand, in the camera frame

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..tracker_teleop.mapping import CAMERA_TO_ROBOT, multiply
-from ..tracker_teleop.tracker import MARKERS_SIZE, axis_angle_quaternion
+from ..tracker_teleop.mapping import CAMERA_TO_ROBOT
+from ..tracker_teleop.tracker import MARKERS_SIZE, add_marker_noise, axis_angle_quaternion
 from .demonstrator import Rhythm
 
 BLEND = 0.5   # s: a person changes their motion smoothly, not in a jump
@@ -67,13 +67,9 @@ class DemonstratorTracker(LeafSystem):
         r_camera = CAMERA_TO_ROBOT.T @ self.rotation(p, t)
         markers = np.concatenate([[1.0, 0.0, 0.0, 0.0], BASE_POSITION,
                                   axis_angle_quaternion(r_camera), HAND_START])
-        rng = np.random.default_rng([self.random_state, int(k)])
-        for q, pos in ((slice(0, 4), slice(4, 7)), (slice(7, 11), slice(11, 14))):
-            markers[pos] += self.position_noise * rng.standard_normal(3)
-            markers[q] = multiply(axis_angle_quaternion(
-                self.rotation_noise * rng.standard_normal(3)), markers[q])
         assert markers.size == MARKERS_SIZE
-        return markers
+        return add_marker_noise(markers, k, self.random_state, self.position_noise,
+                                self.rotation_noise)
 
     def _update(self, context, discrete_state) -> None:
         k = int(round(context.get_time() * self.rate))

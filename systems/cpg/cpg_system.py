@@ -68,12 +68,17 @@ class CpgNetwork(TimeSteppedSystem):
             group = self.DeclareContinuousState(BasicVector(x0))
             self.state_output = self.DeclareStateOutputPort("state", group)
             state_ticket = self.xc_ticket()
-        needs = {state_ticket, *inputs}
+        # θ and θ̇ share the phase rates: computed once per state or input change
+        self._outputs = self.DeclareCacheEntry(
+            "outputs", ValueProducer(allocate=lambda: AbstractValue.Make((np.zeros(n),) * 2),
+                                     calc=self._calc_outputs),
+            prerequisites_of_calc={state_ticket, *inputs})
+        needs = {self._outputs.ticket()}
         self.position_output = self.DeclareVectorOutputPort(
-            "position", n, lambda c, out: out.SetFromVector(self._output(c)[0]),
+            "position", n, lambda c, out: out.SetFromVector(self._outputs.Eval(c)[0]),
             prerequisites_of_calc=needs)
         self.velocity_output = self.DeclareVectorOutputPort(
-            "velocity", n, lambda c, out: out.SetFromVector(self._output(c)[1]),
+            "velocity", n, lambda c, out: out.SetFromVector(self._outputs.Eval(c)[1]),
             prerequisites_of_calc=needs)
 
     # --- state -----------------------------------------------------------------------------
@@ -112,8 +117,9 @@ class CpgNetwork(TimeSteppedSystem):
             read(self.offset_input, nominal.offset, "offset"),
             read(self.phase_bias_input, nominal.phase, "phase_bias")))
 
-    def _output(self, context) -> tuple[np.ndarray, np.ndarray]:
-        return network.output(self.get_state(context), self.targets(context), self.gains)
+    def _calc_outputs(self, context, value) -> None:
+        value.set_value(network.output(self.get_state(context), self.targets(context),
+                                       self.gains))
 
     def _calc_time_derivatives(self, context, derivatives) -> None:
         x = context.get_continuous_state_vector().CopyToVector()

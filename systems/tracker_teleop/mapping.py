@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..common.quaternion import quaternion_conjugate, quaternion_multiply
 from ..common.validation import check_finite
 
 CAMERA_TO_ROBOT = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
@@ -41,23 +42,9 @@ def _quaternion(q, name: str) -> np.ndarray:
     return q / norm
 
 
-def multiply(a, b) -> np.ndarray:
-    """The Hamilton product a b of quaternions [w, x, y, z]."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array([aw * bw - ax * bx - ay * by - az * bz,
-                     aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw])
-
-
-def conjugate(q) -> np.ndarray:
-    return np.array([q[0], -q[1], -q[2], -q[3]])
-
-
 def right_divide(a, b) -> np.ndarray:
     """a / b = a b⁻¹ (unit quaternions: b⁻¹ is b's conjugate)."""
-    return multiply(a, conjugate(b))
+    return quaternion_multiply(a, quaternion_conjugate(b))
 
 
 def rotation_matrix(q) -> np.ndarray:

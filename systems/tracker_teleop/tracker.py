@@ -11,19 +11,30 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from ..common.validation import check_finite, check_positive
-from .mapping import CAMERA_TO_ROBOT, MarkerOffsets, multiply
+from ..common.quaternion import quaternion_exp, quaternion_multiply
+from .mapping import CAMERA_TO_ROBOT, MarkerOffsets
 
 #: [Q_b (w, x, y, z), P_b, Q_h (w, x, y, z), P_h]: the markers as the tracker streams them.
 MARKERS_SIZE = 14
 
 
 def axis_angle_quaternion(rotation_vector) -> np.ndarray:
-    """The unit quaternion [w, x, y, z] of a rotation vector (axis × angle)."""
-    v = np.asarray(rotation_vector, float)
-    angle = np.linalg.norm(v)
-    if angle < 1e-12:
-        return np.array([1.0, *(v / 2)]) / np.sqrt(1 + angle ** 2 / 4)
-    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * v / angle])
+    """The unit quaternion [w, x, y, z] of a rotation vector θ n: exp(θ n / 2)."""
+    return quaternion_exp(np.asarray(rotation_vector, float) / 2)
+
+
+def add_marker_noise(markers: np.ndarray, k: int, random_state: int, position_noise: float,
+                     rotation_noise: float) -> np.ndarray:
+    """Frame ``k``'s tracker noise on ``markers`` (14, modified and returned): white noise of
+    σ ``position_noise`` (m) on each marker position, a rotation of σ ``rotation_noise`` (rad)
+    per axis on each orientation, drawn from ``numpy.random.default_rng([random_state, k])``
+    (reproducible per frame, whatever the order frames are asked for)."""
+    rng = np.random.default_rng([int(random_state), int(k)])
+    for q, p in ((slice(0, 4), slice(4, 7)), (slice(7, 11), slice(11, 14))):
+        markers[p] += position_noise * rng.standard_normal(3)
+        markers[q] = quaternion_multiply(axis_angle_quaternion(
+            rotation_noise * rng.standard_normal(3)), markers[q])
+    return markers
 
 
 @dataclass(frozen=True)
@@ -41,7 +52,7 @@ class MarkerMotion:
 
     def frame(self, t: float) -> np.ndarray:
         """The noise-free markers (14) at time t."""
-        q_h = multiply(axis_angle_quaternion(self.rotation(t)), self.hand_rotation0)
+        q_h = quaternion_multiply(axis_angle_quaternion(self.rotation(t)), self.hand_rotation0)
         return np.concatenate([[1.0, 0.0, 0.0, 0.0], self.base_position, q_h,
                                self.hand_start + np.asarray(self.displacement(t), float)])
 
@@ -70,13 +81,8 @@ class OpticalTracker(LeafSystem):
 
     def frame(self, k: int) -> np.ndarray:
         """Frame k (at t = k / rate) as streamed, noise included."""
-        markers = self.motion.frame(k / self.rate)
-        rng = np.random.default_rng([self.random_state, int(k)])
-        for q, p in ((slice(0, 4), slice(4, 7)), (slice(7, 11), slice(11, 14))):
-            markers[p] += self.position_noise * rng.standard_normal(3)
-            markers[q] = multiply(axis_angle_quaternion(
-                self.rotation_noise * rng.standard_normal(3)), markers[q])
-        return markers
+        return add_marker_noise(self.motion.frame(k / self.rate), k, self.random_state,
+                                self.position_noise, self.rotation_noise)
 
     def _update(self, context, discrete_state) -> None:
         # the update at t = k / rate holds frame k until the next one (frame numbers from the

@@ -1,6 +1,6 @@
-"""Unit quaternions as numpy arrays [w, x, y, z] (Drake's ``Quaternion.wxyz()`` order):
-product, conjugate, logarithm, exponential and the orientation error of Gams, Ude and
-Morimoto 2015, eq (5),
+"""Unit quaternions as numpy arrays [w, x, y, z] (Drake's ``Quaternion.wxyz()`` order), shared by
+the methods (dual-arm coupling, the optical tracker's mapping): product, conjugate, logarithm,
+exponential and the orientation error of Gams, Ude and Morimoto 2015, eq (5),
 
     e_o = 2 log(q_d ∗ q̄_2),
 
