@@ -5,8 +5,9 @@ that uses it, following the block's motor-state input [θ; θ̇] (2 n_m)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem, ValueProducer
+from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem
+
+from mpdrake.systems.common.plant_context import declare_plant_context_cache
 
 
 def check_coupling(plant, S: np.ndarray, owner: str) -> np.ndarray:
@@ -25,23 +26,10 @@ def declare_motor_context_cache(system: LeafSystem, plant, S: np.ndarray,
     on it raises ValueError naming ``owner``."""
     n = S.shape[1]
     positions_only = state_input.size() == n
-
-    def calc(context, value) -> None:
-        x = state_input.Eval(context)
-        if not np.all(np.isfinite(x)):
-            raise ValueError(f"{owner} input '{state_input.get_name()}' must be finite, got "
-                             f"NaN/inf at {np.flatnonzero(~np.isfinite(x)).tolist()}")
-        if positions_only:
-            plant.SetPositions(value.get_mutable_value(), S @ x)
-        else:
-            plant.SetPositionsAndVelocities(value.get_mutable_value(),
-                                            np.concatenate([S @ x[:n], S @ x[n:]]))
-
-    return system.DeclareCacheEntry(
-        f"{state_input.get_name()}_model_context",
-        ValueProducer(allocate=lambda: AbstractValue.Make(plant.CreateDefaultContext()),
-                      calc=calc),
-        prerequisites_of_calc={state_input.ticket()})
+    def state_map(x):
+        return S @ x if positions_only else np.concatenate([S @ x[:n], S @ x[n:]])
+    return declare_plant_context_cache(system, plant, state_input, owner,
+                                       state_map=state_map, positions_only=positions_only)
 
 
 def check_vector_input(port: InputPort, context, owner: str) -> np.ndarray:
