@@ -32,7 +32,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex, RotationalInertia, SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
-from mpdrake.systems.common.validation import check_plant_time_step
+from mpdrake.common.validation import check_plant_time_step
 
 from .cmp_scene import GRASP_FRAME_OFFSET, add_gripper
 from .package import add_mpdrake_package, model_url

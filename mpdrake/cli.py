@@ -125,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _resign(files: list[str]) -> int:
     """Re-sign each file whose edited payload is valid; a file that is not stays as it was."""
-    from mpdrake.systems.common.files import resign
+    from mpdrake.common.files import resign
     status = 0
     for path in files:
         try:

@@ -12,7 +12,7 @@ from pydrake.systems.analysis import Simulator
 
 from mpdrake.experiments import agilus_teleop
 from mpdrake.models import AgilusDescription, make_agilus_plant
-from mpdrake.systems.common.quaternion import quaternion_multiply
+from mpdrake.common.quaternion import quaternion_multiply
 from mpdrake.systems.tracker_teleop import mapping, relative_pd
 from mpdrake.systems.tracker_teleop.controller import RelativePdController
 from mpdrake.systems.tracker_teleop.relative_pd import JOINT_GAINS, RelativePdGains

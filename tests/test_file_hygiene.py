@@ -12,7 +12,7 @@ import pytest
 
 from mpdrake.systems.cmp.io import load_cmp, save_cmp
 from mpdrake.systems.cmp.torque_primitive import CompliantMovementPrimitive, TorquePrimitive
-from mpdrake.systems.common.files import (NOTE, EditedFileWarning, read_versioned, resign,
+from mpdrake.common.files import (NOTE, EditedFileWarning, read_versioned, resign,
                                           write_versioned)
 from mpdrake.systems.dmp.fit import fit_dmp
 from mpdrake.systems.dmp.io import load_primitive, save_primitive

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import make_smoothing_spline
 
-from mpdrake.systems.common.validation import ImplausibleTimeWarning, estimate_noise
+from mpdrake.common.validation import ImplausibleTimeWarning, estimate_noise
 from mpdrake.systems.dmp.fit import (ReproductionWarning, estimate_derivatives, fit_dmp,
                                      reproduction_error, smoothing_spline)
 

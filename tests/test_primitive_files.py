@@ -73,7 +73,7 @@ def test_newer_version_and_foreign_files(tmp_path, reach):
 
 
 def test_missing_field_is_named(tmp_path, reach):
-    from mpdrake.systems.common.files import write_versioned
+    from mpdrake.common.files import write_versioned
     from mpdrake.systems.dmp.io import primitive_to_dict
     payload = primitive_to_dict(fit_dmp(*reach, "ijspeert2013"))
     del payload["goal"]
@@ -86,7 +86,7 @@ def test_failed_save_keeps_the_existing_file(tmp_path, reach):
     path = _saved(tmp_path, reach)
     before = path.read_bytes()
     # A DmpPrimitive refuses NaN itself now, so the writer is given a NaN payload directly.
-    from mpdrake.systems.common.files import write_versioned
+    from mpdrake.common.files import write_versioned
     with pytest.raises(ValueError, match="cannot save"):
         write_versioned(path, "dmp", 1, {"goal": [float("nan")]})
     assert path.read_bytes() == before

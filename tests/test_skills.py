@@ -174,7 +174,7 @@ def test_library_round_trip_and_bad_files(tmp_path, skill):
     with pytest.raises(ValueError):
         load_library(tmp_path / "dmp.json")
     # a deliberate edit (a new description) is re-signed after validation, then loads
-    from mpdrake.systems.common.files import resign
+    from mpdrake.common.files import resign
     data = json.loads(path.read_text())
     data["payload"]["skills"]["wave"]["description"] = "edited by hand"
     path.write_text(json.dumps(data))

@@ -16,7 +16,7 @@ from pydrake.multibody.tree import (FixedOffsetFrame, Frame, ModelInstanceIndex,
                                     RotationalInertia, SpatialInertia)
 from pydrake.systems.framework import DiagramBuilder
 
-from mpdrake.systems.common.validation import check_plant_time_step
+from mpdrake.common.validation import check_plant_time_step
 
 from .description import AXES, JOINTS, LINK_SHAPES, ORIGINS, AgilusDescription
 

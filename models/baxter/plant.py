@@ -24,7 +24,7 @@ from pydrake.multibody.plant import (AddMultibodyPlantSceneGraph, DiscreteContac
 from pydrake.multibody.tree import Frame, ModelInstanceIndex, PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
 
-from mpdrake.systems.common.validation import check_plant_time_step
+from mpdrake.common.validation import check_plant_time_step
 
 from .description import BAXTER_JOINTS, BAXTER_LINKS, HAND_OFFSET, RIGHT_ARM_MOUNT
 

@@ -15,7 +15,7 @@ from pydrake.multibody.tree import (FixedOffsetFrame, Frame, ModelInstanceIndex,
                                     RigidBody, RotationalInertia, SpatialInertia, UnitInertia)
 from pydrake.systems.framework import DiagramBuilder
 
-from mpdrake.systems.common.validation import check_plant_time_step
+from mpdrake.common.validation import check_plant_time_step
 
 from .description import ACTUATED, COUPLED, FINGERS, HandDescription, coupling_matrices
 

@@ -15,7 +15,7 @@ from pydrake.multibody.tree import (FixedOffsetFrame, Frame, LinearBushingRollPi
                                     RotationalInertia, SpatialInertia)
 from pydrake.systems.framework import DiagramBuilder
 
-from mpdrake.systems.common.validation import check_plant_time_step
+from mpdrake.common.validation import check_plant_time_step
 
 from .description import (ARM_JOINTS, CB_I_HEIGHT, SIDES, _R_W_RIGHT_PALM_HOME,
                           HumanoidDescription, _axis, _check_side, _mirror, _palm_in_hand,

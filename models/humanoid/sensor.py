@@ -7,7 +7,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from mpdrake.systems.common.plant_context import declare_plant_context_cache
+from mpdrake.common.plant_context import declare_plant_context_cache
 
 from .description import SIDES
 from .plant import DualArmPlant

@@ -40,7 +40,7 @@ every failed spec with the worker's traceback, carries the results that did fini
 partial-results files let a rerun resume.
 
 Threads. Two processes that each let BLAS use every core slow the small matrix products of a
-simulation about 5x on two cores (see ``mpdrake.systems.common.threads``). Every run is
+simulation about 5x on two cores (see ``mpdrake.common.threads``). Every run is
 limited to ``blas_threads`` BLAS threads (default 1), in the workers and in the inline backend
 alike, so that the backends also compute the same bits.
 """

@@ -40,7 +40,7 @@ def _run_one(fn: Callable[[Any], Any], spec: Any, blas_threads: int | None) -> _
 def _blas_controller():
     # Built at the first run of each process, when the run's modules have loaded their BLAS
     # libraries; listing them takes milliseconds, limiting them then microseconds.
-    import mpdrake.systems.common.threads  # noqa: F401  (loads numpy's and scipy's BLAS)
+    import mpdrake.common.threads  # noqa: F401  (loads numpy's and scipy's BLAS)
     from threadpoolctl import ThreadpoolController
     return ThreadpoolController().select(user_api="blas")
 

@@ -8,8 +8,8 @@ from mpdrake.systems.dmp.bases import GaussianBasis
 from mpdrake.systems.dmp.primitive import DmpPrimitive
 from .torque_primitive import CompliantMovementPrimitive, TorquePrimitive
 
-from mpdrake.systems.common.regression import ridge
-from mpdrake.systems.common.validation import check_samples
+from mpdrake.common.regression import ridge
+from mpdrake.common.validation import check_samples
 
 
 def task_torques(measured: np.ndarray, model: np.ndarray | None) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Saving and loading fitted CMP generalisers (``mpdrake.systems.common.files`` format, kind
+"""Saving and loading fitted CMP generalisers (``mpdrake.common.files`` format, kind
 "cmp_generaliser", version 1).
 
 The payload holds what the fit cannot recompute cheaply and nothing it can::
@@ -18,7 +18,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from mpdrake.systems.common.files import (PayloadFields, load_versioned, register_kind,
+from mpdrake.common.files import (PayloadFields, load_versioned, register_kind,
                                           write_versioned)
 from mpdrake.systems.gp import GaussianProcess
 
@@ -83,7 +83,7 @@ def generaliser_from_dict(data: dict) -> CmpGeneraliser:
 
 
 def save_generaliser(generaliser: CmpGeneraliser, path: str | os.PathLike) -> Path:
-    """Versioned JSON file of kind "cmp_generaliser" (see ``mpdrake.systems.common.files``)."""
+    """Versioned JSON file of kind "cmp_generaliser" (see ``mpdrake.common.files``)."""
     return write_versioned(path, GENERALISER_KIND, GENERALISER_VERSION,
                            generaliser_to_dict(generaliser))
 

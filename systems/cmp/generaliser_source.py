@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.validation import check_finite
 
 from .generalisation import CmpGeneraliser
 from .torque_primitive import TorquePrimitive

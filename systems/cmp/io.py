@@ -1,4 +1,4 @@
-"""Saving and loading compliant movement primitives (``mpdrake.systems.common.files``
+"""Saving and loading compliant movement primitives (``mpdrake.common.files``
 format, kind "cmp", version 1).
 
 The payload is {"dmp": a DMP payload (``mpdrake.systems.dmp.io``), "tp": the torque
@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from mpdrake.systems.common.files import (PayloadFields, load_versioned, register_kind,
+from mpdrake.common.files import (PayloadFields, load_versioned, register_kind,
                                           write_versioned)
 from mpdrake.systems.dmp.bases import GaussianBasis
 from mpdrake.systems.dmp.io import (BASIS_OF_KIND, basis_from_fields, primitive_from_dict,
@@ -24,7 +24,7 @@ CMP_KIND, CMP_VERSION = "cmp", 1
 
 
 def save_cmp(cmp: CompliantMovementPrimitive, path: str | os.PathLike) -> Path:
-    """Versioned JSON file of kind "cmp" (see ``mpdrake.systems.common.files``)."""
+    """Versioned JSON file of kind "cmp" (see ``mpdrake.common.files``)."""
     return write_versioned(path, CMP_KIND, CMP_VERSION, cmp_to_dict(cmp))
 
 

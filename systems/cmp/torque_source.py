@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.validation import check_finite
 
 from .torque_primitive import TorquePrimitive
 

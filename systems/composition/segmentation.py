@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpdrake.systems.common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 
 
 def _cusum_peak(u: np.ndarray) -> tuple[int, float]:

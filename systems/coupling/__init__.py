@@ -25,7 +25,7 @@ from .feedback_error import (TASK_AXES, Z_ONLY, CouplingErrors, CouplingFeedback
                              damped_pseudo_inverse, follower_velocity_indices)
 from .ilc import IlcGains, IlcUpdate, ilc_feedforward, ilc_update, regress_coupling
 from .palm_kinematics import PalmKinematics
-from ..common.quaternion import (orientation_error, quaternion_conjugate, quaternion_exp,
+from mpdrake.common.quaternion import (orientation_error, quaternion_conjugate, quaternion_exp,
                                  quaternion_log, quaternion_multiply, rotation_vector)
 
 __all__ = ["CouplingFeedbackError", "CouplingErrors", "CouplingTermSource", "IlcGains",

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.validation import check_finite
 
 
 class CouplingTermSource(LeafSystem):

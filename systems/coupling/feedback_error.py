@@ -14,10 +14,10 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from mpdrake.systems.common.plant_context import declare_plant_context_cache
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.plant_context import declare_plant_context_cache
+from mpdrake.common.validation import check_finite
 
-from mpdrake.systems.common.quaternion import orientation_error
+from mpdrake.common.quaternion import orientation_error
 
 #: Order of every 6-vector of this module (errors, gains, directions, wrenches): the paper's
 #: [translation (x, y, z); rotation (x, y, z)], i.e. [F; M] and [ẋ; ω] as in eqs (4)-(9).

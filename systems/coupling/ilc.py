@@ -39,9 +39,9 @@ import numpy as np
 
 from scipy.signal import butter, sosfiltfilt
 
-from mpdrake.systems.common.regression import ridge
-from mpdrake.systems.common.threads import small_linear_algebra
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.regression import ridge
+from mpdrake.common.threads import small_linear_algebra
+from mpdrake.common.validation import check_finite
 
 
 def _gain(value, name: str) -> np.ndarray | float:

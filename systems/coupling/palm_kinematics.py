@@ -8,7 +8,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
-from mpdrake.systems.common.plant_context import declare_plant_context_cache
+from mpdrake.common.plant_context import declare_plant_context_cache
 
 
 class PalmKinematics(LeafSystem):

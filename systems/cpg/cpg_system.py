@@ -8,8 +8,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, ValueProducer
 
-from ..common.time_stepping import TimeSteppedSystem, check_time_step
-from ..common.validation import check_finite
+from mpdrake.common.time_stepping import TimeSteppedSystem, check_time_step
+from mpdrake.common.validation import check_finite
 from . import network
 from .network import CpgGains, CpgTargets
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..common.validation import check_positive, check_samples
+from mpdrake.common.validation import check_positive, check_samples
 from .network import CpgTargets, wrap
 
 

@@ -9,7 +9,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..common.validation import check_positive
+from mpdrake.common.validation import check_positive
 from .features import Oscillation, dominant_oscillation
 from .network import CpgGains, CpgTargets
 

@@ -12,7 +12,7 @@ from pydrake.systems.framework import BasicVector
 
 from .phase import PhaseLaw
 from .primitive import DmpPrimitive
-from ..common.time_stepping import TimeSteppedSystem, check_time_step, checked_tempo
+from mpdrake.common.time_stepping import TimeSteppedSystem, check_time_step, checked_tempo
 
 
 class CanonicalSystem(TimeSteppedSystem):

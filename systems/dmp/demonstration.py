@@ -28,7 +28,7 @@ import numpy as np
 from scipy.fft import rfft
 from scipy.linalg import solveh_banded
 
-from mpdrake.systems.common.validation import check_samples
+from mpdrake.common.validation import check_samples
 
 Derivatives = Literal["spline", "gradient"]
 

@@ -7,9 +7,9 @@ from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, ValueProducer
 
-from mpdrake.systems.common.threads import small_linear_algebra
+from mpdrake.common.threads import small_linear_algebra
 
-from ..common.time_stepping import TimeSteppedSystem, check_time_step, checked_tempo
+from mpdrake.common.time_stepping import TimeSteppedSystem, check_time_step, checked_tempo
 from .lookahead import Segment
 from .primitive import DmpPrimitive
 

@@ -22,9 +22,9 @@ from typing import Literal
 
 import numpy as np
 
-from mpdrake.systems.common.regression import locally_weighted, ridge
-from mpdrake.systems.common.threads import small_linear_algebra
-from mpdrake.systems.common.validation import (check_demonstration_time, check_matching,
+from mpdrake.common.regression import locally_weighted, ridge
+from mpdrake.common.threads import small_linear_algebra
+from mpdrake.common.validation import (check_demonstration_time, check_matching,
                                                 check_positive, check_samples, estimate_noise)
 
 from .demonstration import (Derivatives, SmoothedDemonstration, estimate_derivatives,

@@ -1,4 +1,4 @@
-"""Saving and loading learned DMPs (``mpdrake.systems.common.files`` format, kind "dmp", version 1).
+"""Saving and loading learned DMPs (``mpdrake.common.files`` format, kind "dmp", version 1).
 
 A loaded payload is checked field by field before anything is built: a file that passes its
 checksum can still have been written by other code or re-signed after a careless edit, and
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mpdrake.systems.common.files import (PayloadFields, load_versioned, register_kind,
+from mpdrake.common.files import (PayloadFields, load_versioned, register_kind,
                                           write_versioned)
 
 from .bases import Basis, DiscretePeriodicBasis, GaussianBasis, VonMisesBasis
@@ -206,7 +206,7 @@ def _load_payload(payload: dict, version: int) -> DmpPrimitive:
 
 def save_primitive(primitive: DmpPrimitive, path: str | os.PathLike) -> Path:
     """Save to a versioned JSON file (atomic: an existing file is replaced only on success;
-    see ``mpdrake.systems.common.files`` for permissions and symlinks)."""
+    see ``mpdrake.common.files`` for permissions and symlinks)."""
     return write_versioned(path, KIND, VERSION, primitive_to_dict(primitive))
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpdrake.systems.common.threads import small_linear_algebra
+from mpdrake.common.threads import small_linear_algebra
 
 from .transformation import Discretization, TransformationFilter
 

@@ -28,7 +28,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mpdrake.systems.common.validation import check_positive
+from mpdrake.common.validation import check_positive
 
 
 @dataclass(frozen=True)

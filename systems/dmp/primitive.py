@@ -12,8 +12,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mpdrake.systems.common.threads import small_linear_algebra
-from mpdrake.systems.common.validation import check_finite, check_positive
+from mpdrake.common.threads import small_linear_algebra
+from mpdrake.common.validation import check_finite, check_positive
 
 from .bases import Basis
 from .formulation import PRESETS, DmpFormulation, formulation

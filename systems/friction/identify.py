@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpdrake.systems.common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 
 from .model import PiecewiseFriction
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mpdrake.systems.common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 
 
 @dataclass(frozen=True)

@@ -13,8 +13,8 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 
-from mpdrake.systems.common.threads import small_linear_algebra
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.threads import small_linear_algebra
+from mpdrake.common.validation import check_finite
 
 from .likelihood import (HyperparameterBounds, fit_hyperparameters, log_marginal_likelihood,
                          squared_distances)

@@ -14,7 +14,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from mpdrake.systems.common.validation import check_positive
+from mpdrake.common.validation import check_positive
 
 from .motor_model import check_coupling, check_vector_input, declare_motor_context_cache
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem
 
-from mpdrake.systems.common.plant_context import declare_plant_context_cache
+from mpdrake.common.plant_context import declare_plant_context_cache
 
 
 def check_coupling(plant, S: np.ndarray, owner: str) -> np.ndarray:

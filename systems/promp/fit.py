@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpdrake.systems.common.validation import check_positive, check_samples
+from mpdrake.common.validation import check_positive, check_samples
 
 from .basis import basis
 from .promp import ProMP

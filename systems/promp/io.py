@@ -1,4 +1,4 @@
-"""The primitive library as a file (``mpdrake.systems.common.files`` format, kind
+"""The primitive library as a file (``mpdrake.common.files`` format, kind
 "promp_library", version 1): every ProMP's mean, covariance, basis and duration, exactly."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from mpdrake.systems.common.files import (PayloadFields, load_versioned, register_kind,
+from mpdrake.common.files import (PayloadFields, load_versioned, register_kind,
                                           write_versioned)
 
 from .library import Primitive, PrimitiveLibrary

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, LinAlgError
 
-from mpdrake.systems.common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 
 from .basis import basis, basis_derivative, block
 

@@ -1,6 +1,6 @@
 """A skill library (Fang et al. 2019 Section 4.3): named skills, each a rotation-invariant
 Cartesian DMP of the hand and, optionally, a joint-space DMP of the arm, stored in one
-versioned, human-readable JSON file (``mpdrake.systems.common.files``, kind
+versioned, human-readable JSON file (``mpdrake.common.files``, kind
 "skill_library", version 1); add, list, recall by name, reproduce from a new start and
 goal. No pydrake.
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
-from mpdrake.systems.common.files import (PayloadFields, load_versioned, register_kind,
+from mpdrake.common.files import (PayloadFields, load_versioned, register_kind,
                                           write_versioned)
 from mpdrake.systems.dmp.io import primitive_from_dict, primitive_to_dict
 from mpdrake.systems.dmp.primitive import DmpPrimitive

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.validation import check_finite
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.validation import check_finite
 
 from .features import draw_features
 from .issgpr import Issgpr, IssgprState, fit_batch

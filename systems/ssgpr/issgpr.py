@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.lapack import dtpqrt, dtrtrs
 
-from mpdrake.systems.common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 
 from .features import SpectralFeatures
 

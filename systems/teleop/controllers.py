@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from mpdrake.systems.common.validation import check_finite
+from mpdrake.common.validation import check_finite
 
 from .mapping import JointMapping
 from .pid import PidGains, pid_reference, pid_step

@@ -11,7 +11,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import LeafSystem
 
-from ..common.validation import check_finite
+from mpdrake.common.validation import check_finite
 from .mapping import pose_state
 
 

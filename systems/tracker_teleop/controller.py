@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from ..common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 from . import relative_pd
 from .relative_pd import RelativePdGains
 

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..common.quaternion import quaternion_conjugate, quaternion_multiply
-from ..common.validation import check_finite
+from mpdrake.common.quaternion import quaternion_conjugate, quaternion_multiply
+from mpdrake.common.validation import check_finite
 
 CAMERA_TO_ROBOT = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..common.validation import check_finite, check_positive
+from mpdrake.common.validation import check_finite, check_positive
 
 FILTER_NEW, FILTER_OLD = 0.7, 0.3
 

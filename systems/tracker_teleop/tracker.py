@@ -10,8 +10,8 @@ from typing import Callable
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from ..common.validation import check_finite, check_positive
-from ..common.quaternion import quaternion_exp, quaternion_multiply
+from mpdrake.common.validation import check_finite, check_positive
+from mpdrake.common.quaternion import quaternion_exp, quaternion_multiply
 from .mapping import CAMERA_TO_ROBOT, MarkerOffsets
 
 #: [Q_b (w, x, y, z), P_b, Q_h (w, x, y, z), P_h]: the markers as the tracker streams them.
