@@ -40,7 +40,7 @@ def _learn_pick_and_place(dmp, mass: float):
 def bench_real_time_factor(quick: bool) -> None:
     from mpdrake.diagrams.cmp_arm import World, build_cmp_arm
     from mpdrake.experiments.pick_place import T_END, pick_place_demo
-    from references import build_cmp_arm_cpp, build_trajectory_arm
+    from references import build_cmp_arm_cpp, build_trajectory_arm, robot_args
 
     t, q = pick_place_demo()
     dmp = import_fit_dmp()(t, q, "denisa2016_discrete")
@@ -49,12 +49,14 @@ def bench_real_time_factor(quick: bool) -> None:
     roll = dmp.rollout(duration, 1e-3)
     no_payload = dict(stiffness=50.0, tp=cmp.tp, world=World(payload_mass=None))
     variants = {
-        CMP: lambda: build_cmp_arm(dmp, **no_payload).simulator(),
+        CMP: lambda: build_cmp_arm(dmp, *robot_args(build_cmp_arm, gripper=True),
+                                   **no_payload).simulator(),
         CPP: lambda: build_cmp_arm_cpp(dmp, **no_payload).simulator(),
         BARE: lambda: build_trajectory_arm(roll.t, roll.position, roll.velocity).simulator(dmp.y0),
     }
     if not quick:
-        variants[FULL] = lambda: build_cmp_arm(dmp, stiffness=50.0, tp=cmp.tp,
+        variants[FULL] = lambda: build_cmp_arm(dmp, *robot_args(build_cmp_arm, gripper=True),
+                                               stiffness=50.0, tp=cmp.tp,
                                                world=World(payload_mass=2.5)).simulator()
     print(f"real-time factor, 1 kHz, {duration:g} s simulated, {rounds} interleaved rounds:")
     results = interleaved_rounds(variants, rounds, lambda build: real_time_factor(build, duration))

@@ -132,12 +132,13 @@ def _reach_primitive():
 
 def bench_real_time_factor(quick: bool) -> None:
     from mpdrake.diagrams.arm import build_dmp_arm
+    from references import robot_args
     from references import build_trajectory_arm
     duration, rounds = (1.0, 3) if quick else (5.0, 7)
     p = _reach_primitive()
     roll = p.rollout(duration, 1e-3)
     variants = {
-        "DMP arm (build_dmp_arm)": lambda: build_dmp_arm(p).simulator(p.y0),
+        "DMP arm (build_dmp_arm)": lambda: build_dmp_arm(p, *robot_args(build_dmp_arm)).simulator(p.y0),
         "all-C++ TrajectorySource arm": lambda: build_trajectory_arm(
             roll.t, roll.position, roll.velocity).simulator(p.y0),
     }
@@ -164,9 +165,10 @@ def _advance(sims, duration: float, dt: float, lockstep: bool) -> float:
 
 def bench_lockstep(quick: bool) -> None:
     from mpdrake.diagrams.arm import build_dmp_arm
+    from references import robot_args
     duration, rounds, dt = (0.25, 1, 1e-3) if quick else (2.0, 3, 1e-3)
     p = _reach_primitive()
-    arm = build_dmp_arm(p)
+    arm = build_dmp_arm(p, *robot_args(build_dmp_arm))
     print(f"two Simulators of one build_dmp_arm diagram, {duration:g} s each, one "
           f"{1e3 * dt:g} ms AdvanceTo per step, {rounds} interleaved rounds:")
     times = {"one after the other": [], "alternating (lockstep)": []}

@@ -38,7 +38,17 @@ def build_trajectory_arm(t: np.ndarray, q: np.ndarray, v: np.ndarray, *,
                                               TrajectorySource(spline.derivative(2)))
         return state, state.get_output_port(), acceleration.get_output_port()
 
-    return build_arm(reference, time_step=time_step, gains=gains, log_period=log_period)
+    return build_arm(reference, *robot_args(build_arm), time_step=time_step, gains=gains,
+                     log_period=log_period)
+
+
+def robot_args(builder, gripper: bool = False) -> tuple:
+    """(the LWR-4,) for a builder that takes the robot; () for older checkouts' builders,
+    which always build it."""
+    if "robot" not in inspect.signature(builder).parameters:
+        return ()
+    from mpdrake.models import lwr4_robot
+    return (lwr4_robot(gripper=gripper),)
 
 
 class CppReference:
@@ -70,7 +80,8 @@ def build_cmp_arm_cpp(dmp, **kwargs):
     from mpdrake.diagrams.cmp_arm import build_cmp_arm
     parameters = inspect.signature(build_cmp_arm).parameters
     if "reference" in parameters:
-        return build_cmp_arm(dmp, reference=CppReference, **kwargs)
+        return build_cmp_arm(dmp, *robot_args(build_cmp_arm, gripper=True),
+                             reference=CppReference, **kwargs)
     if "cpp_reference" in parameters:
         return build_cmp_arm(dmp, cpp_reference=True, **kwargs)
     raise TypeError("this build_cmp_arm takes neither reference= nor cpp_reference=")

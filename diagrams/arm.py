@@ -1,8 +1,17 @@
-"""Builders that put a movement primitive in charge of the LWR-4 arm.
+"""Builders that put a movement primitive in charge of any arm.
 
 ``build_dmp_arm``: DMP → desired state and acceleration → Drake's
 ``InverseDynamicsController`` (on a separate, continuous controller plant) → the discrete
-``MultibodyPlant`` arm. ``build_arm`` is the same loop around any reference source.
+``MultibodyPlant`` arm. ``build_arm`` is the same loop around any reference source. The arm
+is a ``RobotDescription`` (``mpdrake.models.load_robot`` for your own, ``lwr4_robot()`` for
+the papers' LWR-4): its simulated plant and the controller's model come from it.
+
+Example, a DMP learned on a Panda driving the Panda::
+
+    panda = mp.load_robot(urdf, package_paths=..., locked={"panda_finger_joint1": 0.0,
+                                                           "panda_finger_joint2": 0.0})
+    arm = mp.build_dmp_arm(mp.fit_dmp(t, Q, "ijspeert2013"), panda)
+    arm.simulator().AdvanceTo(2.0)
 """
 
 from __future__ import annotations
@@ -17,7 +26,7 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
-from mpdrake.models import Lwr4Description, make_lwr4_plant
+from mpdrake.models import RobotDescription, RobotPlant
 from mpdrake.systems.dmp.builder import DmpPorts, add_dmp
 from mpdrake.systems.dmp.primitive import DmpPrimitive
 
@@ -60,6 +69,8 @@ class ArmDiagram:
     dmp: DmpPorts | object | None = None
     meshcat: Meshcat | None = None
     primitive: DmpPrimitive | None = None
+    #: The simulated robot (its description, instance, joints, frames).
+    robot: RobotPlant | None = None
 
     def simulator(self, q0: np.ndarray | None = None, v0: np.ndarray | None = None) -> Simulator:
         """A simulator whose arm starts at (q0, v0); default: the primitive's start, at rest."""
@@ -76,15 +87,33 @@ class ArmDiagram:
         return sim
 
 
-def _arm_plants(time_step: float, meshcat: Meshcat | None, builder: DiagramBuilder):
-    # The simulated arm and the controller's model come from one description: the bare arm,
-    # simulated discrete with its geometry, modelled as a separate continuous plant.
-    arm = Lwr4Description()
-    sim = make_lwr4_plant(arm, time_step=time_step, builder=builder)
-    controller_plant = make_lwr4_plant(arm).plant
+def check_arm(robot: RobotDescription, n_dof: int | None = None, what: str = "primitive"
+              ) -> None:
+    """Raise unless ``robot`` is a fully actuated arm (every position an actuated joint, as
+    an inverse-dynamics controller needs) with ``n_dof`` joints, naming both numbers."""
+    if not isinstance(robot, RobotDescription):
+        raise TypeError(f"robot must be a RobotDescription (mpdrake.models.load_robot, "
+                        f"lwr4_robot(), ...), got {type(robot).__name__}")
+    built = robot.build()
+    nq, nv = built.plant.num_positions(), built.plant.num_velocities()
+    if nq != built.n_dof or nv != built.n_dof:
+        raise ValueError(f"{robot.name} has {nq} positions but {built.n_dof} actuated joints "
+                         f"{built.joints}: lock the others (RobotDescription.locked) or "
+                         "actuate them to drive it as an arm")
+    if n_dof is not None and n_dof != built.n_dof:
+        raise ValueError(f"the {what} has {n_dof} DOFs but {robot.name} has {built.n_dof} "
+                         f"actuated joints {built.joints}")
+
+
+def _arm_plants(robot: RobotDescription, time_step: float, meshcat: Meshcat | None,
+                builder: DiagramBuilder):
+    # The simulated arm and the controller's model come from one description: simulated
+    # discrete with its geometry, modelled as a separate continuous plant.
+    sim = robot.build(time_step=time_step, builder=builder)
+    controller_plant = robot.model().plant
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, sim.scene_graph, meshcat)
-    return sim.plant, controller_plant
+    return sim, controller_plant
 
 
 def _add_controller(builder, plant, controller_plant, gains: ArmGains):
@@ -97,17 +126,23 @@ def _add_controller(builder, plant, controller_plant, gains: ArmGains):
     return controller
 
 
-def build_arm(reference, *, time_step: float = 1e-3, gains: ArmGains = ArmGains(),
-              meshcat: Meshcat | None = None, log_period: float = 1e-3,
-              primitive: DmpPrimitive | None = None) -> ArmDiagram:
-    """Any reference drives the arm through Drake's ``InverseDynamicsController``.
+def build_arm(reference, robot: RobotDescription, *, time_step: float = 1e-3,
+              gains: ArmGains = ArmGains(), meshcat: Meshcat | None = None,
+              log_period: float = 1e-3, primitive: DmpPrimitive | None = None) -> ArmDiagram:
+    """Any reference drives ``robot`` through Drake's ``InverseDynamicsController``.
 
     ``reference(builder)`` adds the source of the reference to ``builder`` and returns
     ``(block, desired_state_port, desired_acceleration_port)``; ``block`` becomes
     ``ArmDiagram.dmp``. ``build_dmp_arm`` passes a DMP; the benchmarks pass C++ sources.
+
+    Raises:
+        ValueError: ``robot`` is not fully actuated, or ``primitive`` has another number of
+            DOFs than it has joints.
     """
+    check_arm(robot, None if primitive is None else primitive.n_dof)
     builder = DiagramBuilder()
-    plant, controller_plant = _arm_plants(time_step, meshcat, builder)
+    sim, controller_plant = _arm_plants(robot, time_step, meshcat, builder)
+    plant = sim.plant
     controller = _add_controller(builder, plant, controller_plant, gains)
     block, desired_state, acceleration = reference(builder)
     builder.Connect(desired_state, controller.get_input_port_desired_state())
@@ -115,22 +150,21 @@ def build_arm(reference, *, time_step: float = 1e-3, gains: ArmGains = ArmGains(
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
     reference_log = LogVectorOutput(desired_state, builder, log_period)
     return ArmDiagram(builder.Build(), plant, controller_plant, controller, state_log,
-                      reference_log, block, meshcat, primitive)
+                      reference_log, block, meshcat, primitive, sim)
 
 
-def build_dmp_arm(primitive: DmpPrimitive, *, time_step: float = 1e-3,
-                  gains: ArmGains = ArmGains(), meshcat: Meshcat | None = None,
-                  log_period: float = 1e-3, dmp_time_step: float | None = None) -> ArmDiagram:
-    """DMP drives the arm. The diagram exports the DMP's ``tempo`` input (ν in 1/s: 1/τ or
+def build_dmp_arm(primitive: DmpPrimitive, robot: RobotDescription, *,
+                  time_step: float = 1e-3, gains: ArmGains = ArmGains(),
+                  meshcat: Meshcat | None = None, log_period: float = 1e-3,
+                  dmp_time_step: float | None = None) -> ArmDiagram:
+    """The DMP drives ``robot`` (its DOFs are the robot's actuated joints, in order; a
+    mismatch raises, naming both numbers). The diagram exports the DMP's ``tempo`` input (ν in 1/s: 1/τ or
     Ω) as ``dmp.tempo`` and its goal as ``dmp.goal``; fix them on the diagram context (and
     change them between ``AdvanceTo`` calls) to speed up, slow down or redirect the movement.
 
     ``dmp_time_step``: the DMP block's ``time_step``, by default the plant's (the fast path:
     one Python call a step); 0 makes it continuous. ``dmp`` of the result is the
     ``DmpPorts`` of ``add_dmp``."""
-    if primitive.n_dof != 7:
-        raise ValueError(f"the LWR-4 arm has 7 joints; the primitive has {primitive.n_dof} DOFs")
-
     def reference(builder):
         ports = add_dmp(builder, primitive, name="dmp",
                         time_step=time_step if dmp_time_step is None else dmp_time_step)
@@ -138,5 +172,5 @@ def build_dmp_arm(primitive: DmpPrimitive, *, time_step: float = 1e-3,
         builder.ExportInput(ports.system.goal_input, "dmp.goal")
         return ports, ports.desired_state_output, ports.acceleration_output
 
-    return build_arm(reference, time_step=time_step, gains=gains, meshcat=meshcat,
+    return build_arm(reference, robot, time_step=time_step, gains=gains, meshcat=meshcat,
                      log_period=log_period, primitive=primitive)

@@ -1,11 +1,13 @@
 """The compliant-movement-primitive arm of Deniša et al. 2016: a simulated world ("truth"),
 driven by a DMP through joint impedance control with a model that is not the truth.
 
-Truth (``World``): the LWR-4 with a 1.2 kg gripper, joint friction (``friction``), a table, a
+The robot is any ``RobotDescription`` with a hand (or gripper) attached and a grasp frame
+(its ``tool_frame``, or ``grasp_frame=``); the paper's is ``lwr4_robot(gripper=True)``.
+Truth (``World``): that robot with joint friction (``friction``), a table, a
 payload of 0.5-4.5 kg grasped by a weld constraint (``grasp``), optionally an obstacle, and
 optionally a loop latency (``sensing_delay``, ``actuation_delay``).
 Controller model (``ControllerModel``): as in the paper, the robot with its hand
-(``PAPER_MODEL``: arm + gripper, their identified masses and centres of mass off by
+(``PAPER_MODEL``: arm + hand, their identified masses and centres of mass off by
 ``DynamicsErrors``), or the arm alone (``UNMODELLED_HAND``, an ablation). What it never
 contains is the joint friction. The three approaches of Table I:
 
@@ -20,22 +22,23 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput, Multiplexer
 
-from mpdrake.models import (DynamicsErrors, Lwr4Description, Platform, SoftSlab, add_payload,
-                            add_platform, add_soft_obstacle, add_soft_slab, add_table,
-                            make_lwr4_plant,
-                            payload_in_grasp_frame, set_payload_mass, table_pose_under)
+from mpdrake.models import (DynamicsErrors, Lwr4Description, Platform, RobotDescription,
+                            RobotPlant, SoftSlab, add_payload, add_platform, add_soft_obstacle,
+                            add_soft_slab, add_table, make_lwr4_plant, payload_in_grasp_frame,
+                            set_payload_mass, table_pose_under)
 from mpdrake.systems.cmp.impedance import CompliantImpedanceController, select_model
 from mpdrake.systems.cmp.torque_primitive import TorquePrimitive
 from mpdrake.systems.dmp.builder import DmpPorts, add_dmp
 from mpdrake.systems.dmp.primitive import DmpPrimitive
 
+from .arm import check_arm
 from .contact_force import GripperContactForce
 from .friction import JointFriction, add_joint_friction
 from .grasp import WeldGrasp, payload_pose_for_grasp
@@ -71,13 +74,9 @@ class World:
         return steps
 
 
-#: The simulated arm of the CMP world: the LWR-4 with its 1.2 kg gripper.
-TRUTH_ARM = Lwr4Description(gripper=True)
-
-
 def arm_model(point_mass: float = 0.0, *, gripper: bool = False) -> MultibodyPlant:
-    """A continuous controller's model plant with nominal parameters: the arm (with the
-    gripper if ``gripper``), plus a point mass at the tool point if ``point_mass`` > 0.
+    """The LWR-4's continuous controller's model plant with nominal parameters: the arm (with
+    the gripper if ``gripper``), plus a point mass at the tool point if ``point_mass`` > 0.
 
     Raises:
         ValueError: ``point_mass`` is negative or not finite.
@@ -87,18 +86,69 @@ def arm_model(point_mass: float = 0.0, *, gripper: bool = False) -> MultibodyPla
 
 @dataclass(frozen=True)
 class ControllerModel:
-    """What the controllers' f_dynamic knows: the gripper or not, and the errors of the
-    identified parameters (None: the nominal ones, i.e. the truth's)."""
+    """What the controllers' f_dynamic knows: the simulated robot's own description (or
+    ``robot``, another one), with its attached hand or without it (``gripper`` False: the
+    description's attachments left out, an ablation), and the errors of the identified
+    parameters (None: the nominal ones, i.e. the truth's), drawn over the description's
+    ``perturbed_bodies``."""
 
     gripper: bool = True
     errors: DynamicsErrors | None = field(default_factory=DynamicsErrors)
+    robot: RobotDescription | None = None
+
+    def description(self, truth: RobotDescription) -> RobotDescription:
+        """The model's description for a world whose simulated robot is ``truth``."""
+        base = truth if self.robot is None else self.robot
+        return base.replace(payloads=(), errors=self.errors,
+                            attachments=base.attachments if self.gripper else ())
+
+    def build(self, truth: RobotDescription, point_mass: float = 0.0,
+              frame: str | None = None) -> RobotPlant:
+        """The model plant (continuous, no geometry), with a point mass of ``point_mass`` kg
+        at ``frame`` (default: the tool frame) when > 0 (M_task's payload model)."""
+        description = self.description(truth)
+        if point_mass > 0.0:
+            frame, offset = _payload_frame(truth, description, frame or truth.tool_frame)
+            description = description.with_payload(point_mass, frame, offset,
+                                                   name="task_point_mass")
+        return description.build()
 
     def plant(self, point_mass: float = 0.0) -> MultibodyPlant:
+        """The LWR-4 model plant (``arm_model``) this model means for the paper's arm."""
         return arm_model(point_mass, gripper=self.gripper)
 
     def context(self, plant: MultibodyPlant):
-        """The model's parameters: a context with the errors applied, or None (defaults)."""
+        """The LWR-4 model's parameters: a context with the errors applied, or None."""
         return None if self.errors is None else self.errors.context(plant)
+
+
+def _payload_frame(truth: RobotDescription, model: RobotDescription, frame: str
+                   ) -> tuple[str, tuple]:
+    """Where the model puts a payload held at ``frame`` of the truth: that frame, or, when
+    the model lacks it (the hand left out), the frame the hand is attached to, at the
+    offset the truth has between the two."""
+    built = model.build(finalize=False)
+    try:
+        built.frame(frame)
+        return frame, (0.0, 0.0, 0.0)
+    except ValueError:
+        pass
+    sim = truth.build()
+    target = sim.frame(frame)
+    for attachment in truth.attachments:
+        if target.model_instance() == sim.attachments.get(attachment.robot.name):
+            child = attachment.robot
+            base = (sim.frame(child.base) if child.base is not None else None)
+            if base is not None and base.body().index() == target.body().index():
+                # Composed along the welds (exact: no forward kinematics round-off).
+                X_PC = RigidTransform(RollPitchYaw(attachment.pose[3:]), attachment.pose[:3])
+                X_PT = X_PC @ base.GetFixedPoseInBodyFrame().inverse() @ \
+                    target.GetFixedPoseInBodyFrame()
+            else:  # a frame on a moving part of the hand: where it is at the default pose
+                X_PT = sim.plant.CalcRelativeTransform(sim.plant.CreateDefaultContext(),
+                                                       sim.frame(attachment.frame), target)
+            return attachment.frame, tuple(X_PT.translation())
+    raise ValueError(f"the controller's model has no frame {frame!r} to hold the payload")
 
 
 #: Deniša et al. 2016's set-up: "Kuka's dynamical model" of the robot with its hand; what it
@@ -121,8 +171,10 @@ class CmpArm:
     grasp: WeldGrasp | None
     world: World
     approach: str
-    log: "_Log"
+    log: "SignalLog"
     delays: dict = field(default_factory=dict)  # "sensing"/"actuation" → DiscreteTimeDelay
+    #: The simulated robot (its description, instance, frames).
+    robot: RobotPlant | None = None
 
     def traces(self, root_context) -> dict[str, np.ndarray]:
         """The logged signals: "t", "state", "reference", "phase", "actuation", "feedback",
@@ -178,13 +230,18 @@ class CmpArm:
             self.select_model(root_context, held=False)
 
 
-def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
-                  tp: TorquePrimitive | None = None, world: World = World(),
-                  model: ControllerModel = PAPER_MODEL, task_mass: float | None = None,
-                  damping_ratio: float = 0.7, meshcat=None, log_contact: bool = False,
-                  use_model: bool = True, reference=None) -> CmpArm:
-    """Build DMP → impedance controller (eq 2 or 3; eq 26 without a model) → truth plant,
-    logging every step.
+def build_cmp_arm(dmp: DmpPrimitive, robot: RobotDescription, *, stiffness,
+                  approach: str = "cmp", tp: TorquePrimitive | None = None,
+                  world: World = World(), model: ControllerModel = PAPER_MODEL,
+                  task_mass: float | None = None, damping_ratio: float = 0.7, meshcat=None,
+                  log_contact: bool = False, use_model: bool = True, reference=None,
+                  grasp_frame: str | None = None) -> CmpArm:
+    """Build DMP → impedance controller (eq 2 or 3; eq 26 without a model) → truth plant
+    (``robot``, e.g. ``lwr4_robot(gripper=True)``), logging every step.
+
+    ``grasp_frame``: the hand's frame that holds the payload (default: the robot's
+    ``tool_frame``); the payload rests on a table where that frame is at the DMP's start.
+    ``world.friction`` must have one entry per joint (its default is the LWR-4's).
 
     ``model``: what f_dynamic knows (``PAPER_MODEL``: the robot with its hand, identified
     parameters). ``task_mass``: the mass M_task's point mass models (default: the world's
@@ -201,12 +258,19 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
         raise ValueError("the 'cmp' approach needs a torque primitive tp, the others none")
     if approach == "task" and world.payload_mass is None:
         raise ValueError("the 'task' approach models a payload; the world has none")
-    if dmp.n_dof != 7:
-        raise ValueError(f"the LWR-4 has 7 joints; the DMP has {dmp.n_dof} DOFs")
+    check_arm(robot, dmp.n_dof, "DMP")
+    grasp_frame = grasp_frame or robot.tool_frame
+    if world.payload_mass is not None and grasp_frame is None:
+        raise ValueError(f"{robot.name} has no tool_frame: pass grasp_frame, the hand's frame "
+                         "that holds the payload")
+    if world.friction is not None and len(world.friction.viscous) != dmp.n_dof:
+        raise ValueError(f"World.friction has {len(world.friction.viscous)} joints (its "
+                         f"default is the LWR-4's 7); {robot.name} has {dmp.n_dof}: pass "
+                         "World(friction=JointFriction(...)) for it, or None")
     builder = DiagramBuilder()
-    plant, arm, gripper, scene_graph = make_lwr4_plant(TRUTH_ARM, time_step=world.time_step,
-                                                 builder=builder, finalize=False)
-    grasp = (_add_payload_and_table(plant, dmp.y0, world.payload_offset)
+    truth = robot.build(time_step=world.time_step, builder=builder, finalize=False)
+    plant, arm, scene_graph = truth.plant, truth.instance, truth.scene_graph
+    grasp = (_add_payload_and_table(truth, robot, grasp_frame, dmp.y0, world.payload_offset)
              if world.payload_mass is not None else None)
     if isinstance(world.obstacle, SoftSlab):
         add_soft_slab(plant, world.obstacle)
@@ -220,14 +284,18 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
     if world.friction is not None:
         add_joint_friction(builder, plant, world.friction, arm)
 
-    robot_model = model.plant()
+    robot_model = model.build(robot)
     task_model = None
     if approach == "task":
-        task_model = model.plant(world.payload_mass if task_mass is None else task_mass)
+        task_model = model.build(robot, world.payload_mass if task_mass is None else task_mass,
+                                 grasp_frame)
     controller = builder.AddNamedSystem("controller", CompliantImpedanceController(
-        robot_model, stiffness, damping_ratio=damping_ratio, feedforward=approach == "cmp",
-        task_plant=task_model, use_model=use_model, model_context=model.context(robot_model),
-        task_context=None if task_model is None else model.context(task_model)))
+        robot_model.plant, stiffness, damping_ratio=damping_ratio,
+        feedforward=approach == "cmp", task_plant=None if task_model is None else
+        task_model.plant, use_model=use_model,
+        model_context=None if model.errors is None else robot_model.context(),
+        task_context=None if task_model is None or model.errors is None
+        else task_model.context()))
     if reference is None:
         # One block for the whole CMP: DMP and TP share its phase and lookahead table
         # (TorquePrimitiveSource on the phase output does the same, a Python call a step).
@@ -266,15 +334,15 @@ def build_cmp_arm(dmp: DmpPrimitive, *, stiffness, approach: str = "cmp",
     if grasp is not None:
         signals["payload"] = plant.get_state_output_port(grasp.payload_body.model_instance())
     if log_contact:  # a Python call per step: only when the experiment needs the force
-        robot = [plant.get_body(b).name() for instance in (arm, gripper)
-                 if instance is not None for b in plant.GetBodyIndices(instance)]
+        bodies = [plant.get_body(b).name() for instance in (arm, *truth.attachments.values())
+                  for b in plant.GetBodyIndices(instance)]
         meter = builder.AddNamedSystem("gripper_contact_force",
-                                       GripperContactForce(plant, tuple(robot)))
+                                       GripperContactForce(plant, tuple(bodies)))
         builder.Connect(plant.get_contact_results_output_port(), meter.contact_results_input)
         signals["contact"] = meter.force_output
-    log = _Log(builder, signals, world.time_step)
+    log = SignalLog(builder, signals, world.time_step)
     return CmpArm(builder.Build(), plant, arm, controller, block, grasp, world, approach, log,
-                  delays)
+                  delays, truth)
 
 
 def _add_delay(builder, name: str, world: World, delay: float, size: int) -> DiscreteTimeDelay:
@@ -283,9 +351,11 @@ def _add_delay(builder, name: str, world: World, delay: float, size: int) -> Dis
                                                           world.delay_steps(delay), size))
 
 
-class _Log:
-    """Every signal through one Multiplexer into one VectorLogSink: one logging event a step
-    instead of one per signal (which cost about 1.3 µs each at 1 kHz)."""
+class SignalLog:
+    """Named signals of a diagram logged together: every signal through one Multiplexer into
+    one VectorLogSink, one logging event a step instead of one per signal (which cost about
+    1.3 µs each at 1 kHz). ``traces(root_context)`` gives them back by name; it is what
+    ``learn_cmp``'s arm protocol (``mpdrake.systems.cmp.LearningArm``) reads."""
 
     def __init__(self, builder, signals: dict, period: float) -> None:
         sizes = [port.size() for port in signals.values()]
@@ -305,18 +375,22 @@ class _Log:
         return out
 
 
-def _add_payload_and_table(plant: MultibodyPlant, q_pick: np.ndarray, offset) -> WeldGrasp:
+def _add_payload_and_table(truth: RobotPlant, robot: RobotDescription, grasp_frame: str,
+                           q_pick: np.ndarray, offset) -> WeldGrasp:
     """Payload resting on the table where the hand holds it at ``q_pick``, moved by
     ``offset`` (x, y); the table's long side (y) is centred at y = 0, between the pick and
     the place."""
+    plant = truth.plant
     X_GO = payload_in_grasp_frame()
-    # Forward kinematics on a scratch plant with the same arm and gripper.
-    scratch = make_lwr4_plant(TRUTH_ARM).plant
-    X_WO = payload_pose_for_grasp(scratch, scratch.CreateDefaultContext(), q_pick, X_GO)
+    # Forward kinematics on a scratch plant of the same robot.
+    scratch = robot.build()
+    X_WO = payload_pose_for_grasp(scratch.plant, scratch.plant.CreateDefaultContext(), q_pick,
+                                  X_GO, grasp_frame=scratch.frame(grasp_frame),
+                                  arm_instance=scratch.instance)
     top = table_pose_under(X_WO).translation()  # the payload's bottom face
     add_table(plant, RigidTransform([top[0], 0.0, top[2]]))  # axis-aligned, long side along y
     dx, dy = (float(v) for v in offset)
     X_WO = RigidTransform(X_WO.rotation(), X_WO.translation() + [dx, dy, 0.0])
     payload = add_payload(plant, X_WP=X_WO)
-    return WeldGrasp(plant, plant.GetFrameByName("grasp_frame"),
-                     plant.GetBodyByName("payload", payload), X_GO)
+    return WeldGrasp(plant, truth.frame(grasp_frame), plant.GetBodyByName("payload", payload),
+                     X_GO)

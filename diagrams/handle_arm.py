@@ -44,7 +44,7 @@ from mpdrake.systems.cmp.torque_source import TorquePrimitiveSource
 from mpdrake.systems.dmp.builder import add_dmp
 from mpdrake.systems.dmp.primitive import DmpPrimitive
 
-from .cmp_arm import _Log
+from .cmp_arm import SignalLog
 from .friction import JointFriction, add_joint_friction
 
 #: The simulated arm and the controller's model: the LWR-4 with its gripper (the hand is
@@ -101,7 +101,7 @@ class HandleArm:
     height_filter: LinearSystem
     world: HandleWorld
     start: HandStart
-    log: _Log
+    log: SignalLog
     source: CmpGeneraliserSource | None = None
 
     def traces(self, root_context) -> dict[str, np.ndarray]:
@@ -328,7 +328,7 @@ def _build(reference, stiffness, world: HandleWorld, start: HandStart, damping_r
         builder.Connect(extra["mux"].get_output_port(), source.query_input)
         signals["query"] = extra["mux"].get_output_port()
         signals["tempo"] = extra["tempo"]
-    log = _Log(builder, signals, world.time_step)
+    log = SignalLog(builder, signals, world.time_step)
     return HandleArm(builder.Build(), plant, arm, table, controller, block, sensor, smooth,
                      world, start, log, source)
 

@@ -35,6 +35,7 @@ from mpdrake.sweep import Stage, Sweep
 from mpdrake.systems.cmp import Schedule, learn_cmp
 from mpdrake.systems.cmp.io import load_cmp, save_cmp
 from mpdrake.systems.dmp.fit import fit_dmp
+from mpdrake.models import LWR4_WITH_GRIPPER
 
 from . import summary as report
 from .cmp_execution import LEARNING_STIFFNESS, ToolKinematics
@@ -115,7 +116,7 @@ class CollisionSpec:
 
 def learn(spec: DownwardLearning) -> dict:
     """Sweep stage 1: learning without the obstacle, τ_x = τ_m − f_dynamic (25)."""
-    arm = build_cmp_arm(downward_dmp(), stiffness=spec.stiffness, approach="robot",
+    arm = build_cmp_arm(downward_dmp(), LWR4_WITH_GRIPPER, stiffness=spec.stiffness, approach="robot",
                         world=World(payload_mass=None))
     cmp, _ = learn_cmp(arm, Schedule(T_RUN), query={"task": "downward"})
     with tempfile.TemporaryDirectory() as tmp:
@@ -132,7 +133,7 @@ def execute(spec: CollisionSpec) -> dict:
             path.write_text(spec.cmp_file)
             tp = load_cmp(path).tp
     slab = slab_for(spec.fraction, dmp.goal)
-    arm = build_cmp_arm(dmp, stiffness=spec.stiffness, tp=tp,
+    arm = build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=spec.stiffness, tp=tp,
                         approach="cmp" if spec.name == "cmp" else "robot",
                         world=World(payload_mass=None, obstacle=slab), log_contact=True)
     sim = arm.simulator()

@@ -23,13 +23,14 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.multibody.tree import FrameIndex
 
-from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, TRUTH_ARM, CmpArm, ControllerModel, World,
+from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, CmpArm, ControllerModel, World,
                                       build_cmp_arm)
 from mpdrake.diagrams.grasp import payload_pose_for_grasp
-from mpdrake.models import make_lwr4_plant, payload_in_grasp_frame
+from mpdrake.models import payload_in_grasp_frame
 from mpdrake.systems.cmp import (CompliantMovementPrimitive, Schedule, ScheduledRun, learn_cmp,
                                  run_schedule)
 from mpdrake.systems.dmp.primitive import DmpPrimitive
+from mpdrake.models import LWR4_WITH_GRIPPER
 
 from .pick_place import T_ARRIVE, T_END, T_GRASP, T_RELEASE
 
@@ -44,7 +45,7 @@ class ToolKinematics:
     for joint-position arrays."""
 
     def __init__(self, frame: str = "grasp_frame") -> None:
-        self.plant = make_lwr4_plant(TRUTH_ARM).plant  # the simulated arm and gripper
+        self.plant = LWR4_WITH_GRIPPER.build().plant  # the simulated arm and gripper
         self.context = self.plant.CreateDefaultContext()
         if not self.plant.HasFrameNamed(frame):
             known = sorted({self.plant.get_frame(FrameIndex(i)).name()
@@ -135,7 +136,7 @@ def execute(dmp: DmpPrimitive, approach: str, stiffness: float, mass: float, *,
     it; the simulated object's is ``world.payload_mass`` (default: ``mass``); ``place`` as
     for ``score``."""
     world = world or World(payload_mass=mass)
-    arm = build_cmp_arm(dmp, stiffness=stiffness, approach=approach, world=world,
+    arm = build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=stiffness, approach=approach, world=world,
                         tp=None if cmp is None else cmp.tp, use_model=use_model, model=model,
                         task_mass=mass if approach == "task" else None)
     return score(arm, run_schedule(arm, PICK_AND_PLACE), kinematics or ToolKinematics(), place)
@@ -155,7 +156,7 @@ def learn_pick_and_place_cmp(dmp: DmpPrimitive, mass: float, *, use_model: bool 
     ``model``, ``torque_noise`` and ``rng`` as for ``build_cmp_arm`` and ``learn_cmp``.
     Raises RuntimeError if the learning run itself fails."""
     world = world or World(payload_mass=mass)
-    arm = build_cmp_arm(dmp, stiffness=stiffness, approach="robot", world=world,
+    arm = build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=stiffness, approach="robot", world=world,
                         use_model=use_model, model=model)
     cmp, run = learn_cmp(arm, PICK_AND_PLACE, query={"mass_kg": float(mass), "model": use_model},
                          torque_noise=torque_noise, rng=rng)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from mpdrake.diagrams.arm import build_dmp_arm
+from mpdrake.models import lwr4_robot
 from mpdrake.systems.dmp.fit import fit_dmp
 from mpdrake.progress import advance
 from mpdrake.systems.dmp.io import save_primitive
@@ -86,7 +87,7 @@ def run_demo(out_dir: str | Path = "out/demo", *, meshcat: bool = True,
     fit_ms = 1e3 * (time.perf_counter() - start)
     files = {"primitive": save_primitive(primitive, out / "reach_dmp.json")}
 
-    reproduction = _simulate(build_dmp_arm(primitive), t[-1] + 0.5, "reproduction", progress)
+    reproduction = _simulate(build_dmp_arm(primitive, lwr4_robot()), t[-1] + 0.5, "reproduction", progress)
     within = reproduction.t <= t[-1]
     demo_q = np.column_stack([np.interp(reproduction.t[within], t, y) for y in Y.T])
     err = reproduction.q[within] - demo_q
@@ -94,7 +95,7 @@ def run_demo(out_dir: str | Path = "out/demo", *, meshcat: bool = True,
 
     viewer = _start_meshcat() if meshcat else None
     new_goal = primitive.goal + GOAL_SHIFT
-    arm = build_dmp_arm(primitive, meshcat=viewer)
+    arm = build_dmp_arm(primitive, lwr4_robot(), meshcat=viewer)
     if viewer is not None:
         viewer.StartRecording(set_visualizations_while_recording=False)
     new = _simulate(arm, 6.0, "new goal + slow-down", progress, goal=new_goal,

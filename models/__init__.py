@@ -32,6 +32,11 @@ one thing; every public name is re-exported here:
 * ``soft_arm``: the two-module tendon-driven soft arm of Oikonomou et al. 2023
   (``SoftArmDescription``, ``make_soft_arm_plant``, ``Tendons``, ``TipTracker``).
 
+* ``robot`` / ``robot_plant``: any robot from a URDF, SDFormat or MJCF file
+  (``load_robot``) as a ``RobotDescription`` that builds the simulated plant and the
+  controller's model (``RobotPlant``); the papers' robots are descriptions of the same kind
+  (``lwr4_robot`` …). ``description_file`` and ``meshes`` make real files parse.
+
 Model sources and assumptions are documented in ``README.md``.
 
 Example::
@@ -49,7 +54,7 @@ Example::
 from __future__ import annotations
 
 from . import (agilus, baxter, cmp_platform, cmp_scene, dynamics_errors, gifu_hand,
-               handle_table, humanoid, lwr4, package, soft_arm)
+               handle_table, humanoid, lwr4, meshes, package, robot, robot_plant, soft_arm)
 from .agilus import *  # noqa: F403  (each module's __all__ lists its public names)
 from .baxter import *  # noqa: F403
 from .cmp_scene import *  # noqa: F403
@@ -60,9 +65,11 @@ from .handle_table import *  # noqa: F403
 from .humanoid import *  # noqa: F403
 from .lwr4 import *  # noqa: F403
 from .package import *  # noqa: F403
+from .robot import *  # noqa: F403
+from .robot_plant import *  # noqa: F403
 from .soft_arm import *  # noqa: F403
 
-__all__ = [*package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
+__all__ = [*robot.__all__, *robot_plant.__all__, *package.__all__, *lwr4.__all__, *cmp_scene.__all__, *dynamics_errors.__all__,
            *handle_table.__all__,
            *humanoid.__all__, *cmp_platform.__all__, *soft_arm.__all__, *agilus.__all__,
            *gifu_hand.__all__, *baxter.__all__]

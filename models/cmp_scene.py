@@ -38,6 +38,7 @@ from .package import MODELS_DIR, PACKAGE_NAME, add_mpdrake_package
 __all__ = [
     "CMP_SCENE_DIR",
     "GRIPPER_URL",
+    "add_gripper_model",
     "TABLE_URL",
     "PAYLOAD_URL",
     "SOFT_OBSTACLE_URL",
@@ -142,6 +143,12 @@ def add_gripper(plant, arm_instance: ModelInstanceIndex, parser: Parser | None =
     plant.WeldFrames(plant.GetFrameByName("lwr4_tcp", arm_instance),
                      plant.GetFrameByName("gripper_body", instance))
     return instance
+
+
+def add_gripper_model(plant, parser: Parser | None = None) -> ModelInstanceIndex:
+    """Add the gripper model (instance ``gripper``) without welding it: the robot loader
+    welds its ``gripper_body`` where an ``Attachment`` says (``models.lwr4.GRIPPER``)."""
+    return _add_scene_model(plant, parser, GRIPPER_URL, "gripper", "add_gripper_model")
 
 
 def add_table(plant, X_WT: RigidTransform, parser: Parser | None = None

@@ -54,22 +54,25 @@ class DynamicsErrors:
             raise TypeError("DynamicsErrors.random_state must be an int, "
                             f"got {type(self.random_state).__name__}")
 
-    def factors(self) -> dict[str, tuple[float, np.ndarray]]:
+    def factors(self, bodies: tuple[str, ...] | None = None
+                ) -> dict[str, tuple[float, np.ndarray]]:
         """{body name: (mass factor 1 + δ_m, COM factors 1 + δ (3,))} for every body of
-        ``PERTURBED_BODIES``."""
+        ``bodies`` (default ``PERTURBED_BODIES``, the LWR-4's), drawn in that order."""
         rng = np.random.default_rng(self.random_state)
         out = {}
-        for name in PERTURBED_BODIES:
+        for name in PERTURBED_BODIES if bodies is None else bodies:
             mass = 1.0 + rng.uniform(-self.mass, self.mass)
             com = 1.0 + rng.uniform(-self.com, self.com, size=3)
             out[name] = (float(mass), com)
         return out
 
-    def apply(self, plant, context) -> dict[str, tuple[float, np.ndarray]]:
+    def apply(self, plant, context, bodies: tuple[str, ...] | None = None
+              ) -> dict[str, tuple[float, np.ndarray]]:
         """Set the perturbed inertia of every perturbed body ``plant`` has in ``context``
-        (from the plant's default, nominal parameters); returns the factors applied."""
+        (from the plant's default, nominal parameters); returns the factors applied.
+        ``bodies``: the bodies to perturb, in draw order (default ``PERTURBED_BODIES``)."""
         applied = {}
-        for name, (mass_factor, com_factor) in self.factors().items():
+        for name, (mass_factor, com_factor) in self.factors(bodies).items():
             if not plant.HasBodyNamed(name):
                 continue
             body = plant.GetBodyByName(name)
@@ -84,8 +87,8 @@ class DynamicsErrors:
             applied[name] = (mass_factor, com_factor)
         return applied
 
-    def context(self, plant):
+    def context(self, plant, bodies: tuple[str, ...] | None = None):
         """A new default context of the finalized ``plant`` with the perturbed parameters."""
         context = plant.CreateDefaultContext()
-        self.apply(plant, context)
+        self.apply(plant, context, bodies)
         return context

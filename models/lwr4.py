@@ -34,8 +34,10 @@ from pydrake.systems.framework import DiagramBuilder
 
 from mpdrake.common.validation import check_plant_time_step
 
-from .cmp_scene import GRASP_FRAME_OFFSET, add_gripper
+from .cmp_scene import GRASP_FRAME_OFFSET, add_gripper_model
+from .dynamics_errors import PERTURBED_BODIES, DynamicsErrors
 from .package import add_mpdrake_package, model_url
+from .robot import Attachment, Payload, RobotDescription
 
 __all__ = [
     "LWR4_URL",
@@ -46,6 +48,10 @@ __all__ = [
     "Lwr4Description",
     "Lwr4Plant",
     "make_lwr4_plant",
+    "lwr4_robot",
+    "LWR4",
+    "LWR4_WITH_GRIPPER",
+    "GRIPPER",
 ]
 
 #: URL of the 7-DOF KUKA LWR-4 arm; resolvable after :func:`add_mpdrake_package`.
@@ -170,6 +176,43 @@ class Lwr4Description:
         object.__setattr__(self, "gripper", bool(self.gripper))
         object.__setattr__(self, "tool_point_mass", float(mass))
 
+    def robot(self, errors: DynamicsErrors | None = None) -> RobotDescription:
+        """This arm as a :class:`RobotDescription` (``lwr4_robot``)."""
+        return lwr4_robot(gripper=self.gripper, tool_point_mass=self.tool_point_mass,
+                          errors=errors)
+
+
+def _add_lwr4_model(plant, parser) -> ModelInstanceIndex:
+    return add_lwr4(plant, parser=parser, weld_base=False)
+
+
+#: The 1.2 kg gripper as an attachable robot description (welded by ``gripper_body``).
+GRIPPER = RobotDescription(name="gripper", add_model=add_gripper_model, base="gripper_body")
+
+
+def lwr4_robot(*, gripper: bool = False, tool_point_mass: float = 0.0,
+               errors: DynamicsErrors | None = None) -> RobotDescription:
+    """The LWR-4 as a :class:`RobotDescription` (welded at the world origin by
+    ``lwr4_link0``, home ``lwr4_home_position()``), with the gripper attached at the flange
+    and a ``task_point_mass`` of ``tool_point_mass`` kg at the tool centre point when
+    asked (see :class:`Lwr4Description`); ``errors``: the controller's model's parameter
+    errors, drawn over ``PERTURBED_BODIES``."""
+    Lwr4Description(gripper=gripper, tool_point_mass=tool_point_mass)  # checks the values
+    payloads = ((Payload(tool_point_mass, "lwr4_tcp", (0.0, 0.0, GRASP_FRAME_OFFSET),
+                         TOOL_POINT_MASS_BODY),) if tool_point_mass > 0.0 else ())
+    return RobotDescription(
+        name=LWR4_MODEL_NAME, add_model=_add_lwr4_model, base="lwr4_link0",
+        actuated=tuple(f"lwr4_joint{i}" for i in range(1, 8)),
+        tool_frame="grasp_frame" if gripper else "lwr4_tcp", home=tuple(lwr4_home_position()),
+        payloads=payloads, attachments=(Attachment(GRIPPER, "lwr4_tcp"),) if gripper else (),
+        errors=errors, perturbed_bodies=PERTURBED_BODIES)
+
+
+#: The bare LWR-4 arm (the DMP arm of the README), and the arm with its gripper (the CMP
+#: world of Deniša et al. 2016), as descriptions.
+LWR4 = lwr4_robot()
+LWR4_WITH_GRIPPER = lwr4_robot(gripper=True)
+
 
 class Lwr4Plant(NamedTuple):
     """What :func:`make_lwr4_plant` built: the plant and handles to its parts."""
@@ -244,18 +287,6 @@ def make_lwr4_plant(description: Lwr4Description = Lwr4Description(), *,
         raise TypeError("make_lwr4_plant(): description must be an Lwr4Description, "
                         f"got {type(description).__name__}")
     time_step = check_plant_time_step(time_step, "make_lwr4_plant")
-    if builder is None:
-        plant, scene_graph = MultibodyPlant(time_step=time_step), None
-    else:
-        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
-    arm = add_lwr4(plant)
-    gripper = add_gripper(plant, arm) if description.gripper else None
-    if description.tool_point_mass > 0.0:
-        point = SpatialInertia.MakeFromCentralInertia(
-            description.tool_point_mass, np.zeros(3), RotationalInertia(0.0, 0.0, 0.0))
-        body = plant.AddRigidBody(TOOL_POINT_MASS_BODY, arm, point)
-        plant.WeldFrames(plant.GetFrameByName("lwr4_tcp", arm), body.body_frame(),
-                         RigidTransform([0.0, 0.0, GRASP_FRAME_OFFSET]))
-    if finalize:
-        plant.Finalize()
-    return Lwr4Plant(plant, arm, gripper, scene_graph)
+    built = description.robot().build(time_step=time_step, builder=builder, finalize=finalize)
+    return Lwr4Plant(built.plant, built.instance, built.attachments.get("gripper"),
+                     built.scene_graph)

@@ -4,7 +4,7 @@
 
     t, Y = mp.reach_demo()                         # a demonstration: times (T,), joints (T, 7)
     dmp = mp.fit_dmp(t, Y, "ijspeert2013")         # learn a DMP (mp.PRESETS lists formulations)
-    arm = mp.build_dmp_arm(dmp)                    # the DMP drives a simulated LWR-4 arm
+    arm = mp.build_dmp_arm(dmp, mp.lwr4_robot())   # the DMP drives a simulated LWR-4 arm
     mp.save_primitive(dmp, "reach.json")
 
 The methods live in ``mpdrake.systems.<method>`` (``dmp``, ``cmp``), the robots in
@@ -20,7 +20,8 @@ from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, UNMODELLED_HAND, CmpArm, Cont
                                       World, build_cmp_arm)
 from mpdrake.diagrams.describe import connections
 from mpdrake.experiments.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
-from mpdrake.models import Lwr4Description, make_lwr4_plant
+from mpdrake.models import (Lwr4Description, RobotDescription, RobotPlant, load_robot,
+                            lwr4_robot, make_lwr4_plant)
 from mpdrake.sweep import RunFailure, Stage, Sweep, SweepError, run_sweep
 from mpdrake.systems.cmp import (CompliantImpedanceController, CompliantMovementPrimitive,
                                  Schedule, TorquePrimitive, TorquePrimitiveSource, fit_cmp,
@@ -41,6 +42,7 @@ __all__ = [
     "learn_cmp", "Schedule", "run_schedule", "TorquePrimitiveSource",
     "CompliantImpedanceController", "save_cmp", "load_cmp",
     # robots and worlds
+    "load_robot", "RobotDescription", "RobotPlant", "lwr4_robot",
     "make_lwr4_plant", "Lwr4Description", "build_arm", "build_dmp_arm", "ArmDiagram", "ArmGains",
     "build_cmp_arm", "CmpArm", "World", "ControllerModel", "PAPER_MODEL", "UNMODELLED_HAND",
     "connections",

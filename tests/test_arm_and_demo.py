@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from mpdrake.diagrams.arm import ArmGains, build_dmp_arm
+from mpdrake.models import lwr4_robot
 from references import build_trajectory_arm  # benchmarks/, on the path via conftest
 from mpdrake.systems.dmp.fit import fit_dmp
 
@@ -16,7 +17,7 @@ def primitive(reach):
 
 @pytest.mark.parametrize("dmp_time_step", [None, 0.0])
 def test_dmp_drives_the_arm(primitive, dmp_time_step):
-    arm = build_dmp_arm(primitive, dmp_time_step=dmp_time_step)
+    arm = build_dmp_arm(primitive, lwr4_robot(), dmp_time_step=dmp_time_step)
     sim = arm.simulator()
     sim.AdvanceTo(4.0)
     q = arm.state_log.FindLog(sim.get_context()).data()[:7].T
@@ -27,7 +28,7 @@ def test_dmp_drives_the_arm(primitive, dmp_time_step):
 
 
 def test_tempo_and_goal_ports_of_the_arm_diagram(primitive):
-    arm = build_dmp_arm(primitive)
+    arm = build_dmp_arm(primitive, lwr4_robot())
     sim = arm.simulator()
     context = sim.get_mutable_context()
     goal = primitive.goal + 0.1
@@ -50,10 +51,10 @@ def test_trajectory_baseline_tracks(primitive):
 
 
 def test_bad_arm_inputs(primitive, periodic):
-    with pytest.raises(ValueError, match="7 joints"):
-        build_dmp_arm(fit_dmp(*periodic, "denisa2016_periodic"))
+    with pytest.raises(ValueError, match="2 DOFs but lwr4 has 7 actuated joints"):
+        build_dmp_arm(fit_dmp(*periodic, "denisa2016_periodic"), lwr4_robot())
     with pytest.raises(ValueError, match="gain kd"):
-        build_dmp_arm(primitive, gains=ArmGains(kd=-1.0))
+        build_dmp_arm(primitive, lwr4_robot(), gains=ArmGains(kd=-1.0))
 
 
 @pytest.fixture
@@ -74,7 +75,7 @@ def deadline():
 @pytest.mark.parametrize("value", [np.nan, np.inf])
 @pytest.mark.parametrize("port", ["dmp.goal", "dmp.tempo"])
 def test_non_finite_arm_inputs_raise_instead_of_hanging(primitive, deadline, port, value):
-    arm = build_dmp_arm(primitive, dmp_time_step=0.0)  # continuous DMP: the integrator's case
+    arm = build_dmp_arm(primitive, lwr4_robot(), dmp_time_step=0.0)  # continuous DMP: the integrator's case
     sim = arm.simulator()
     size = arm.diagram.GetInputPort(port).size()
     arm.diagram.GetInputPort(port).FixValue(sim.get_mutable_context(), np.full(size, value))
@@ -84,7 +85,7 @@ def test_non_finite_arm_inputs_raise_instead_of_hanging(primitive, deadline, por
 
 def test_a_continuous_plant_runs_too(primitive):
     """time_step = 0 everywhere: continuous plant and DMP under Drake's default integrator."""
-    arm = build_dmp_arm(primitive, time_step=0.0)
+    arm = build_dmp_arm(primitive, lwr4_robot(), time_step=0.0)
     sim = arm.simulator()
     sim.AdvanceTo(1.0)
     q = arm.plant.GetPositions(arm.plant.GetMyContextFromRoot(sim.get_context()))

@@ -15,6 +15,7 @@ from mpdrake.experiments.cmp_execution import ToolKinematics, learn_pick_and_pla
 from mpdrake.experiments.pick_place import pick_place_demo
 from mpdrake.systems.dmp.fit import fit_dmp
 from mpdrake.models import add_gripper, add_lwr4, payload_in_grasp_frame
+from mpdrake.models import LWR4_WITH_GRIPPER
 
 
 @pytest.fixture(scope="module")
@@ -129,11 +130,11 @@ def test_bad_input(dmp):
     with pytest.raises(ValueError, match="unknown robot frame 'wrist_cam'"):
         ToolKinematics("wrist_cam")
     with pytest.raises(ValueError, match="needs a torque primitive"):
-        build_cmp_arm(dmp, stiffness=50.0, approach="cmp")
+        build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=50.0, approach="cmp")
     with pytest.raises(ValueError, match="approach must be one of"):
-        build_cmp_arm(dmp, stiffness=50.0, approach="magic")
+        build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=50.0, approach="magic")
     with pytest.raises(ValueError, match="the world has none"):
-        build_cmp_arm(dmp, stiffness=50.0, approach="task", world=World(payload_mass=None))
+        build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=50.0, approach="task", world=World(payload_mass=None))
 
 
 def test_cmp_block_and_cpp_reference_agree(dmp):
@@ -145,7 +146,7 @@ def test_cmp_block_and_cpp_reference_agree(dmp):
     from references import CppReference  # benchmarks/, on the path via conftest
     q = {}
     for cpp in (False, True):
-        arm = build_cmp_arm(dmp, stiffness=50.0, tp=tp, world=World(payload_mass=None),
+        arm = build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=50.0, tp=tp, world=World(payload_mass=None),
                             reference=CppReference if cpp else None)
         sim = arm.simulator()
         sim.AdvanceTo(1.0)

@@ -20,6 +20,7 @@ from mpdrake.experiments.pick_place import T_END, T_RELEASE, pick_place_demo
 from mpdrake.models import PERTURBED_BODIES, DynamicsErrors, SoftSlab, lwr4_home_position
 from mpdrake.systems.cmp import Schedule, learn_cmp
 from mpdrake.systems.dmp.fit import fit_dmp
+from mpdrake.models import LWR4_WITH_GRIPPER
 
 
 @pytest.fixture(scope="module")
@@ -81,7 +82,7 @@ def test_the_controller_model_is_the_one_asked_for(pick_place_dmp, model):
     drawn errors (the paper's set-up), or the bare arm (the ablation)."""
     from pydrake.multibody.tree import MultibodyForces
 
-    arm = build_cmp_arm(pick_place_dmp, stiffness=50.0, approach="robot",
+    arm = build_cmp_arm(pick_place_dmp, LWR4_WITH_GRIPPER, stiffness=50.0, approach="robot",
                         world=World(payload_mass=None), model=model)
     context = arm.diagram.CreateDefaultContext()
     q = pick_place_dmp.y0
@@ -143,7 +144,7 @@ def test_a_delay_of_two_steps_is_two_steps_late_and_starts_without_a_kick(where)
     filled with the rest state, so the first torque is the undelayed one."""
     dmp = downward_dmp()
     delay = {f"{where}_delay": 2e-3}
-    arms = {name: build_cmp_arm(dmp, stiffness=1000.0, approach="robot",
+    arms = {name: build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=1000.0, approach="robot",
                                 world=World(payload_mass=None, **kw))
             for name, kw in (("delayed", delay), ("direct", {}))}
     traces = {}
@@ -173,7 +174,7 @@ def test_torque_sensor_noise_enters_the_recorded_torques_only():
     dmp = downward_dmp()
     cmps, runs = {}, {}
     for noise in (0.0, 0.5):
-        arm = build_cmp_arm(dmp, stiffness=2000.0, approach="robot",
+        arm = build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=2000.0, approach="robot",
                             world=World(payload_mass=None))
         cmps[noise], runs[noise] = learn_cmp(arm, Schedule(1.0), torque_noise=noise,
                                              rng=np.random.default_rng(0))
@@ -247,7 +248,7 @@ def test_the_slab_keeps_the_contact_normal_vertical_where_a_cube_turns_it():
     for name, size in (("slab", (0.8, 0.8, 0.4)), ("cube", (0.2, 0.2, 0.2))):
         obstacle = SoftSlab(center=(END[0], END[1], OBSTACLE_TOP - size[2] / 2), size=size,
                             stiffness=170.0)
-        arm = build_cmp_arm(dmp, stiffness=1000.0, approach="robot",
+        arm = build_cmp_arm(dmp, LWR4_WITH_GRIPPER, stiffness=1000.0, approach="robot",
                             world=World(payload_mass=None, obstacle=obstacle))
         sim = arm.simulator()
         sim.AdvanceTo(3.0)

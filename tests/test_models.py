@@ -350,7 +350,8 @@ def test_package_reexports_every_public_name_of_its_modules():
     modules = (mpdrake.models.package, mpdrake.models.lwr4, mpdrake.models.cmp_scene,
                mpdrake.models.dynamics_errors, mpdrake.models.handle_table,
                mpdrake.models.humanoid, mpdrake.models.cmp_platform, mpdrake.models.soft_arm,
-               mpdrake.models.agilus, mpdrake.models.gifu_hand, mpdrake.models.baxter)
+               mpdrake.models.agilus, mpdrake.models.gifu_hand, mpdrake.models.baxter,
+               mpdrake.models.robot, mpdrake.models.robot_plant)
     for module in modules:
         for name in module.__all__:
             assert name in names, (module.__name__, name)

@@ -29,6 +29,7 @@ from mpdrake.models import (SOFT_OBSTACLE_STIFFNESS, SoftSlab, add_gripper, add_
                             lwr4_home_position)
 from mpdrake.systems.cmp.impedance import CompliantImpedanceController
 from mpdrake.systems.dmp.fit import fit_dmp
+from mpdrake.models import LWR4_WITH_GRIPPER
 
 # What the world is documented to contain (diagrams/friction.py, models/README.md), written
 # out here so that a changed default is caught rather than silently followed.
@@ -71,7 +72,7 @@ def mass_matrix_diagonal(q: np.ndarray, plant=None, context=None) -> np.ndarray:
 def test_friction_torque_fed_to_the_plant_is_viscous_plus_smoothed_coulomb(pick_place_dmp):
     """In the built CMP world, the generalized force the plant receives at a known joint
     velocity is −b q̇ − F_c sat(q̇/v_s), inside and outside the smoothing ramp."""
-    arm = build_cmp_arm(pick_place_dmp, stiffness=50.0, tp=None, approach="robot",
+    arm = build_cmp_arm(pick_place_dmp, LWR4_WITH_GRIPPER, stiffness=50.0, tp=None, approach="robot",
                         world=World(payload_mass=None))
     context = arm.diagram.CreateDefaultContext()
     plant_context = arm.plant.GetMyMutableContextFromRoot(context)
@@ -169,7 +170,7 @@ def test_contact_force_on_the_gripper_pressed_into_the_soft_obstacle_points_up(o
              SoftSlab(center=(0.55, 0.0, top - 0.2), size=(0.8, 0.8, 0.4),
                       stiffness=SOFT_OBSTACLE_STIFFNESS))
     world = World(payload_mass=None, obstacle=shape)
-    arm = build_cmp_arm(fit_dmp(*downward_demo(), "denisa2016_discrete"), stiffness=300.0,
+    arm = build_cmp_arm(fit_dmp(*downward_demo(), "denisa2016_discrete"), LWR4_WITH_GRIPPER, stiffness=300.0,
                         approach="robot", world=world, log_contact=True)
     sim = arm.simulator()
     sim.AdvanceTo(3.0)
@@ -208,7 +209,7 @@ def test_impedance_damping_is_0p7_of_critical_from_the_mass_matrix(pick_place_dm
         np.zeros(7), model, PAPER_MODEL.context(model)))
     bare = 2 * DAMPING_RATIO * np.sqrt(stiffness * mass_matrix_diagonal(np.zeros(7)))
     assert np.abs(expected / bare - 1).max() > 1e-3  # the model is not the bare arm
-    arm = build_cmp_arm(pick_place_dmp, stiffness=stiffness, approach="robot",
+    arm = build_cmp_arm(pick_place_dmp, LWR4_WITH_GRIPPER, stiffness=stiffness, approach="robot",
                         world=World(payload_mass=None), model=PAPER_MODEL)
     np.testing.assert_allclose(arm.controller.damping, expected, rtol=1e-9)
     pid = arm.controller.GetSubsystemByName("impedance")

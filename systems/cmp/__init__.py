@@ -20,12 +20,12 @@ from .generaliser_io import load_generaliser, save_generaliser
 from .generaliser_source import CmpGeneraliserSource
 from .impedance import CompliantImpedanceController, damping_for, select_model
 from .io import load_cmp, save_cmp
-from .learning import Schedule, ScheduledRun, learn_cmp, run_schedule
+from .learning import LearningArm, Schedule, ScheduledRun, learn_cmp, run_schedule
 from .torque_primitive import CompliantMovementPrimitive, TorquePrimitive
 from .torque_source import TorquePrimitiveSource
 
 __all__ = ["fit_cmp", "fit_torque_primitive", "task_torques", "CompliantImpedanceController",
            "damping_for", "select_model", "load_cmp", "save_cmp", "Schedule", "ScheduledRun",
-           "learn_cmp", "run_schedule", "CompliantMovementPrimitive", "TorquePrimitive",
+           "learn_cmp", "run_schedule", "LearningArm", "CompliantMovementPrimitive", "TorquePrimitive",
            "TorquePrimitiveSource", "CmpDatabase", "CmpGeneraliser", "CmpLayout",
            "CmpGeneraliserSource", "save_generaliser", "load_generaliser", "GeneralisedDmp"]

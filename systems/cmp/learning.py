@@ -5,9 +5,9 @@ commanded joint torques τ_m and the model's f_dynamic against the phase, and en
 τ_x = τ_m − f_dynamic (eq (25)) — or τ_m itself when the controller uses no model
 (eqs (26)-(27)) — as the torque primitive over the DMP's kernels (eq (31)).
 
-``learn_cmp`` takes a built arm (any diagram handle with ``simulator()``, ``traces(context)``
-giving "phase", "actuation" and, with a model, "model", and ``dmp.primitive``; e.g.
-``mpdrake.diagrams.cmp_arm.build_cmp_arm(..., approach="robot", stiffness=high)``) and a
+``learn_cmp`` takes a built arm — any object of the :class:`LearningArm` protocol, e.g.
+``mpdrake.diagrams.cmp_arm.build_cmp_arm(dmp, robot, approach="robot", stiffness=high)`` on
+any robot, or your own diagram with a ``SignalLog`` (``mpdrake.diagrams.cmp_arm``) — and a
 ``Schedule`` of what happens during the run (a grasp, a release).
 """
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -23,6 +23,29 @@ from .fit import fit_cmp
 from .torque_primitive import CompliantMovementPrimitive
 
 Action = Callable[[Any, Any], Any]  # action(arm, root_context) -> a result to report
+
+
+class _HasPrimitive(Protocol):
+    primitive: Any
+
+
+@runtime_checkable
+class LearningArm(Protocol):
+    """What ``run_schedule`` and ``learn_cmp`` need of an arm diagram:
+
+    * ``simulator()``: a new ``Simulator`` at the movement's start;
+    * ``traces(root_context)``: the logged signals as {"t": (T,), name: (T, size)}, with
+      "phase" (the DMP's phase, first column used), "actuation" (the commanded joint torques
+      τ_m, one column per DOF) and, when the controller has a model, "model" (its
+      f_dynamic of eq (2), same shape);
+    * ``dmp.primitive``: the ``DmpPrimitive`` being executed (its kernels encode the TP).
+    """
+
+    dmp: _HasPrimitive
+
+    def simulator(self) -> Any: ...
+
+    def traces(self, root_context) -> dict[str, np.ndarray]: ...
 
 
 @dataclass(frozen=True)
@@ -86,8 +109,14 @@ def learn_cmp(arm, schedule: Schedule, *, query: dict | None = None,
     if not 0.0 <= record_from < schedule.ends:
         raise ValueError(f"record_from must be in [0, {schedule.ends}) s (the schedule's "
                          f"end), got {record_from}")
+    if not isinstance(arm, LearningArm):
+        raise TypeError(f"learn_cmp(): arm must follow the LearningArm protocol (simulator(), "
+                        f"traces(context), dmp.primitive), got {type(arm).__name__}")
     run = run_schedule(arm, schedule)
     traces = run.traces
+    missing = {"phase", "actuation"} - set(traces)
+    if missing:
+        raise ValueError(f"learn_cmp(): the arm's traces lack {sorted(missing)}")
     measured = traces["actuation"]
     if np.any(noise > 0):
         measured = measured + rng.normal(size=measured.shape) * noise
@@ -99,4 +128,4 @@ def learn_cmp(arm, schedule: Schedule, *, query: dict | None = None,
     return cmp, run
 
 
-__all__ = ["Schedule", "ScheduledRun", "run_schedule", "learn_cmp"]
+__all__ = ["Schedule", "ScheduledRun", "run_schedule", "learn_cmp", "LearningArm"]
