@@ -71,6 +71,8 @@ class ArmDiagram:
     primitive: DmpPrimitive | None = None
     #: The simulated robot (its description, instance, joints, frames).
     robot: RobotPlant | None = None
+    #: Where the arm starts when no primitive says (joint positions), e.g. a ProMP's mean.
+    start: np.ndarray | None = None
 
     def simulator(self, q0: np.ndarray | None = None, v0: np.ndarray | None = None) -> Simulator:
         """A simulator whose arm starts at (q0, v0); default: the primitive's start, at rest."""
@@ -80,6 +82,8 @@ class ArmDiagram:
         if q0 is None and self.primitive is not None:
             q0 = self.primitive.y0
             v0 = self.primitive.ydot0 if v0 is None else v0
+        if q0 is None:
+            q0 = self.start
         if q0 is not None:
             self.plant.SetPositions(plant_context, np.asarray(q0, dtype=float))
         if v0 is not None:
@@ -128,7 +132,8 @@ def _add_controller(builder, plant, controller_plant, gains: ArmGains):
 
 def build_arm(reference, robot: RobotDescription, *, time_step: float = 1e-3,
               gains: ArmGains = ArmGains(), meshcat: Meshcat | None = None,
-              log_period: float = 1e-3, primitive: DmpPrimitive | None = None) -> ArmDiagram:
+              log_period: float = 1e-3, primitive: DmpPrimitive | None = None,
+              start=None) -> ArmDiagram:
     """Any reference drives ``robot`` through Drake's ``InverseDynamicsController``.
 
     ``reference(builder)`` adds the source of the reference to ``builder`` and returns
@@ -150,7 +155,8 @@ def build_arm(reference, robot: RobotDescription, *, time_step: float = 1e-3,
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
     reference_log = LogVectorOutput(desired_state, builder, log_period)
     return ArmDiagram(builder.Build(), plant, controller_plant, controller, state_log,
-                      reference_log, block, meshcat, primitive, sim)
+                      reference_log, block, meshcat, primitive, sim,
+                      None if start is None else np.asarray(start, dtype=float))
 
 
 def build_dmp_arm(primitive: DmpPrimitive, robot: RobotDescription, *,
@@ -174,3 +180,56 @@ def build_dmp_arm(primitive: DmpPrimitive, robot: RobotDescription, *,
 
     return build_arm(reference, robot, time_step=time_step, gains=gains, meshcat=meshcat,
                      log_period=log_period, primitive=primitive)
+
+
+def build_promp_arm(promp, robot: RobotDescription, *, time_step: float = 1e-3,
+                    promp_time_step: float | None = None, gains: ArmGains = ArmGains(),
+                    meshcat: Meshcat | None = None, log_period: float = 1e-3) -> ArmDiagram:
+    """A ProMP (Paraschos et al. 2013; conditioned or not) drives ``robot``: its mean as
+    desired state and acceleration (``ProMPSource``) through Drake's inverse dynamics. The
+    diagram exports the block's ``tempo`` input as ``promp.tempo`` (phase rate ν, 1/s;
+    unconnected: 1/duration); the arm starts at rest at the mean's start.
+
+    Raises:
+        ValueError: the ProMP's number of DOFs is not the robot's, naming both."""
+    from mpdrake.systems.promp import add_promp
+    check_arm(robot, promp.n_dims, "ProMP")
+
+    def reference(builder):
+        block = add_promp(builder, promp, name="promp",
+                          time_step=time_step if promp_time_step is None else promp_time_step)
+        builder.ExportInput(block.tempo_input, "promp.tempo")
+        return block, block.desired_state_output, block.desired_acceleration_output
+
+    return build_arm(reference, robot, time_step=time_step, gains=gains, meshcat=meshcat,
+                     log_period=log_period, start=promp.position(0.0)[0])
+
+
+def build_cpg_arm(cpg, robot: RobotDescription, joints, *, held_positions=None,
+                  time_step: float = 1e-3, gains: ArmGains = ArmGains(),
+                  meshcat: Meshcat | None = None, log_period: float = 1e-3) -> ArmDiagram:
+    """A ``CpgNetwork`` (Oikonomou et al. 2023 eq (6)) drives ``joints`` of ``robot`` (one
+    oscillator each, in order), the other joints held at ``held_positions`` (all the
+    robot's positions; default its home): θ, θ̇ and the network's own θ̈ as the reference
+    of Drake's inverse dynamics (``add_cpg_joints``), so the joint tracks θ without the lag
+    of a reference without acceleration. The arm starts at rest at θ(0)."""
+    from mpdrake.systems.cpg import add_cpg_joints
+    check_arm(robot)
+    layout = robot.build()
+    held = layout.home() if held_positions is None else np.asarray(held_positions, float)
+    start = {}
+
+    def reference(builder):
+        block = builder.AddNamedSystem("cpg", cpg)
+        ports = add_cpg_joints(builder, block, layout.plant, joints, held_positions=held)
+        context = block.CreateDefaultContext()
+        theta = block.position_output.Eval(context)
+        q0 = held.copy()
+        q0[ports.position_indices] = theta
+        start["q0"] = q0
+        return block, ports.desired_state, ports.desired_acceleration
+
+    arm = build_arm(reference, robot, time_step=time_step, gains=gains, meshcat=meshcat,
+                    log_period=log_period)
+    arm.start = start["q0"]
+    return arm

@@ -392,5 +392,6 @@ def _add_payload_and_table(truth: RobotPlant, robot: RobotDescription, grasp_fra
     dx, dy = (float(v) for v in offset)
     X_WO = RigidTransform(X_WO.rotation(), X_WO.translation() + [dx, dy, 0.0])
     payload = add_payload(plant, X_WP=X_WO)
-    return WeldGrasp(plant, truth.frame(grasp_frame), plant.GetBodyByName("payload", payload),
-                     X_GO)
+    frame = truth.frame(grasp_frame)
+    return WeldGrasp(plant, frame, plant.GetBodyByName("payload", payload), X_GO,
+                     own_instance=frame.model_instance() == truth.instance)

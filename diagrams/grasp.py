@@ -48,6 +48,8 @@ class WeldGrasp:
         gripper_frame: the gripper's grasp frame G (e.g. ``grasp_frame`` of the gripper).
         payload_body: the free payload body, with body frame O.
         X_GO: the pose of O in G while held (``mpdrake.models.payload_in_grasp_frame()``).
+        own_instance: put the six carriage joints in a model instance of their own (needed
+            when G is on the arm's own instance, so that instance's state stays the arm's).
 
     Attributes:
         constraint_id: the ``MultibodyConstraintId`` of the weld.
@@ -59,7 +61,7 @@ class WeldGrasp:
     """
 
     def __init__(self, plant: MultibodyPlant, gripper_frame: Frame, payload_body: RigidBody,
-                 X_GO: RigidTransform):
+                 X_GO: RigidTransform, *, own_instance: bool = False):
         _check_plant(plant)
         if not isinstance(gripper_frame, Frame):
             raise TypeError(f"WeldGrasp: gripper_frame must be a Frame, "
@@ -77,7 +79,7 @@ class WeldGrasp:
         self.gripper_frame = gripper_frame
         self.payload_body = payload_body
         self.X_GO = RigidTransform(X_GO)
-        self._carriage = _add_carriage(plant, gripper_frame, self.X_GO)
+        self._carriage = _add_carriage(plant, gripper_frame, self.X_GO, own_instance)
         self.constraint_id = plant.AddWeldConstraint(
             self._carriage[-1].child_body(), RigidTransform(), payload_body, RigidTransform())
 
@@ -181,10 +183,19 @@ def payload_pose_for_grasp(plant: MultibodyPlant, plant_context, q_pick, X_GO: R
     return grasp_frame.CalcPoseInWorld(context) @ X_GO
 
 
-def _add_carriage(plant: MultibodyPlant, gripper_frame: Frame, X_GO: RigidTransform) -> list:
+def _add_carriage(plant: MultibodyPlant, gripper_frame: Frame, X_GO: RigidTransform,
+                  own_instance: bool) -> list:
     """Six joints (x, y, z prismatic; z, y, x revolute) from X_GO on the gripper, with 1 g
     links; locked at run time, they only place the weld where the payload was grasped."""
+    # In the hand's model instance, or (``own_instance``) in one of its own, so that an arm
+    # whose file holds its hand too keeps only its own joints in its instance's state.
     instance = gripper_frame.model_instance()
+    if own_instance:
+        name, k = "grasp_carriage", 1
+        while plant.HasModelInstanceNamed(name):
+            k += 1
+            name = f"grasp_carriage_{k}"
+        instance = plant.AddModelInstance(name)
     parent = plant.AddFrame(FixedOffsetFrame("grasp_carriage_origin", gripper_frame, X_GO))
     link_inertia = SpatialInertia.SolidSphereWithMass(1e-3, 0.005)
     joints = []

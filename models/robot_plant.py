@@ -11,6 +11,8 @@ weld payload point masses and attached robots to their frames.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
 from dataclasses import dataclass, field
 
@@ -141,6 +143,28 @@ def _children(plant, instance) -> set:
     return {plant.get_joint(j).child_body().index() for j in plant.GetJointIndices(instance)}
 
 
+@contextlib.contextmanager
+def _parser_messages(notes: list):
+    """Drake's parser warnings (unsupported tags, ignored reductions), as notes instead of
+    log lines: ``load_robot`` reports them once, later builds of the same text stay quiet."""
+    seen: list[str] = []
+
+    class Capture(logging.Filter):
+        def filter(self, record) -> bool:
+            message = record.getMessage()
+            seen.append(message.split("warning: ", 1)[-1])
+            return False
+
+    logger = logging.getLogger("drake")
+    capture = Capture()
+    logger.addFilter(capture)
+    try:
+        yield
+    finally:
+        logger.removeFilter(capture)
+        notes.extend(f"Drake's parser: {m}" for m in dict.fromkeys(seen))
+
+
 def _add_instance(d, plant: MultibodyPlant, parser: Parser, parent: Frame, notes: list):
     from .package import add_mpdrake_package
     add_mpdrake_package(parser)
@@ -150,10 +174,14 @@ def _add_instance(d, plant: MultibodyPlant, parser: Parser, parent: Frame, notes
         auto = parser.GetAutoRenaming()
         parser.SetAutoRenaming(True)
         try:
-            instances = parser.AddModelsFromString(d.text, d.file_type)
+            with _parser_messages(notes):
+                instances = parser.AddModelsFromString(d.text, d.file_type)
         except RuntimeError as error:
+            message = str(error).splitlines()[0]
+            hint = (" — load it with collision='convex' (OBJ copies), 'box' or 'drop'"
+                    if "MakeConvexHull" in message else "")
             raise ValueError(f"{d.name}: Drake's parser refused the description: "
-                             f"{str(error).splitlines()[0]}") from None
+                             f"{message}{hint}") from None
         finally:
             parser.SetAutoRenaming(auto)
         if len(instances) != 1:
@@ -280,7 +308,7 @@ def _couple(d, plant, instance, notes: list) -> None:
     for follower, leader, multiplier, offset in d.mimic:
         if not (plant.HasJointNamed(follower, instance) and plant.HasJointNamed(leader, instance)):
             continue  # one of them was locked
-        if plant.is_discrete() and plant.get_discrete_contact_approximation() != \
+        if plant.time_step() > 0 and plant.get_discrete_contact_approximation() != \
                 DiscreteContactApproximation.kTamsi:
             plant.AddCouplerConstraint(plant.GetJointByName(follower, instance),
                                        plant.GetJointByName(leader, instance),

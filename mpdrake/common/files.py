@@ -68,7 +68,7 @@ _KINDS: dict[str, _Kind] = {}
 # method packages for a caller that only reads a header).
 _PROVIDERS = {"dmp": "mpdrake.systems.dmp.io", "cmp": "mpdrake.systems.cmp.io",
               "cmp_generaliser": "mpdrake.systems.cmp.generaliser_io",
-              "promp_library": "mpdrake.systems.promp.io",
+              "promp_library": "mpdrake.systems.promp.io", "promp": "mpdrake.systems.promp.io",
               "skill_library": "mpdrake.systems.skills.library"}
 
 

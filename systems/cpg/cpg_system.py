@@ -28,7 +28,10 @@ class CpgNetwork(TimeSteppedSystem):
     ``phase_bias`` (n, ψ_i: motor i's phase relative to the reference motor, whose entry is
     0). Each unconnected input holds the value of ``targets`` given at construction. NaN or
     inf on an input, or a negative amplitude, raises at the first step that reads it.
-    Outputs: ``position`` (n, θ), ``velocity`` (n, θ̇), ``state`` (6n + 1, see ``network``).
+    Outputs: ``position`` (n, θ), ``velocity`` (n, θ̇), ``acceleration`` (n, θ̈, from the
+    network's equations at the current state and inputs, ``network.acceleration``: the
+    reference acceleration a controller needs to track θ without lag), ``state`` (6n + 1,
+    see ``network``).
 
     ``time_step`` = 0 (default): continuous state for Drake's integrators; h > 0: discrete
     state advanced every h seconds by one RK4 step (``network.step``), e.g. at the motors'
@@ -80,6 +83,12 @@ class CpgNetwork(TimeSteppedSystem):
         self.velocity_output = self.DeclareVectorOutputPort(
             "velocity", n, lambda c, out: out.SetFromVector(self._outputs.Eval(c)[1]),
             prerequisites_of_calc=needs)
+        # Its own calculation, not part of the cache entry above: a diagram that does not
+        # connect it pays nothing for it.
+        self.acceleration_output = self.DeclareVectorOutputPort(
+            "acceleration", n, lambda c, out: out.SetFromVector(network.acceleration(
+                self.get_state(c), self.targets(c), self.gains)),
+            prerequisites_of_calc={state_ticket, self._targets.ticket()})
 
     # --- state -----------------------------------------------------------------------------
     def get_state(self, context) -> np.ndarray:

@@ -212,6 +212,42 @@ def output(state: np.ndarray, targets: CpgTargets, gains: CpgGains
     return x + r * c, dx + dr * c - r * dphi * s
 
 
+def acceleration(state: np.ndarray, targets: CpgTargets, gains: CpgGains) -> np.ndarray:
+    """θ̈ of the network at ``state`` under ``targets``, differentiated analytically:
+
+        θ̈ = ẍ + r̈ cos φ − 2 ṙ φ̇ sin φ − r (φ̈ sin φ + φ̇² cos φ),
+
+    r̈, ẍ from eq (6) and φ̈ from the time derivative of ``phase_rate``: with λ = φ − ψ,
+    s = sin λ, c = cos λ, A = W (r s), B = W (r c),
+
+        φ̈ = ω̇ − λ̇ (s A + c B) + c W (ṙ s + r c λ̇) − s W (ṙ c − r s λ̇),   λ̇ = φ̇ − ψ̇,
+
+    where ω̇, ψ̇ are the command filter's rates (zero for eq (6) as printed: the targets are
+    held between changes, and their rates are not known to the network)."""
+    n = gains.n
+    phi, r, dr, x, dx, omega_f, psi_f = split(state, n)
+    if gains.command_rate is None:
+        omega, psi = targets.frequency, targets.phase
+        d_omega, d_psi = 0.0, 0.0
+    else:
+        omega, psi = omega_f, psi_f
+        d_omega = gains.command_rate * (targets.frequency - omega_f)
+        d_psi = gains.command_rate * wrap(targets.phase - psi_f)
+    W = gains.coupling
+    lag = phi - psi
+    s, c = np.sin(lag), np.cos(lag)
+    A, B = W @ (r * s), W @ (r * c)
+    dphi = omega + c * A - s * B
+    dlag = dphi - d_psi
+    ddphi = (d_omega - dlag * (s * A + c * B) + c * (W @ (dr * s + r * c * dlag))
+             - s * (W @ (dr * c - r * s * dlag)))
+    ar, ax = gains.alpha_r, gains.alpha_x
+    ddr = ar * (ar / 4 * (targets.amplitude - r) - dr)
+    ddx = ax * (ax / 4 * (targets.offset - x) - dx)
+    cos, sin = np.cos(phi), np.sin(phi)
+    return ddx + ddr * cos - 2.0 * dr * dphi * sin - r * (ddphi * sin + dphi * dphi * cos)
+
+
 def locking_rate(targets: CpgTargets, gains: CpgGains) -> float:
     """The slowest decay rate of phase errors near lock: the smallest nonzero eigenvalue
     (real part) of the Laplacian of the weights w_ij R_j, the linearisation of eq (6)'s phase

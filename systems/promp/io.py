@@ -1,5 +1,7 @@
-"""The primitive library as a file (``mpdrake.common.files`` format, kind
-"promp_library", version 1): every ProMP's mean, covariance, basis and duration, exactly."""
+"""ProMPs as files (``mpdrake.common.files`` format): one ProMP (kind "promp", version 1) or
+the primitive library (kind "promp_library", version 1). Each ProMP is stored by its mean,
+covariance, basis, duration and noise, exactly (floats at ``repr`` precision); both kinds
+share the one reader of a ProMP's fields, ``promp_from_dict``."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from .library import Primitive, PrimitiveLibrary
 from .promp import ProMP
 
 LIBRARY_KIND, LIBRARY_VERSION = "promp_library", 1
+PROMP_KIND, PROMP_VERSION = "promp", 1
 
 
 def promp_to_dict(p: ProMP) -> dict:
@@ -29,9 +32,16 @@ def promp_from_dict(data: dict, where: str = "") -> ProMP:
     if mean.shape != (n_dims * n_basis,) or cov.shape != (n_dims * n_basis,) * 2:
         raise f.error("mean", f"mean {mean.shape} / cov {cov.shape} do not fit {n_dims} "
                               f"dims x {n_basis} basis functions")
+    # σ_y = 0 (exact observations) is a ProMP the constructor accepts, so a file may hold it.
+    noise = f.number("noise")
+    if noise < 0:
+        raise f.error("noise", f"{noise} must be >= 0 (a standard deviation)")
+    overlap = f.number("overlap", positive=True)
+    if not overlap < 1:
+        raise f.error("overlap", f"{overlap} must be < 1 (the neighbouring Gaussians' overlap)")
     try:
         return ProMP(mean, cov, n_dims, n_basis, f.number("duration", positive=True),
-                     f.number("noise", positive=True), f.number("overlap", positive=True))
+                     noise, overlap)
     except ValueError as err:
         raise ValueError(f"payload field '{where}': {err}") from None
 
@@ -72,7 +82,31 @@ def load_library(path: str | os.PathLike, *, accept_edits: bool = False) -> Prim
     return load_versioned(path, LIBRARY_KIND, accept_edits=accept_edits, stacklevel=2)
 
 
-register_kind(LIBRARY_KIND, LIBRARY_VERSION, lambda payload, version: library_from_dict(payload))
+def save_promp(promp: ProMP, path: str | os.PathLike) -> Path:
+    """One ProMP (conditioned or not) as versioned JSON, atomically; round-trips exactly.
 
-__all__ = ["save_library", "load_library", "library_to_dict", "library_from_dict",
-           "promp_to_dict", "promp_from_dict"]
+    A ProMP the loader would refuse (a negative noise, say) is refused here, naming the
+    field, rather than written to a file that cannot be read back."""
+    if not isinstance(promp, ProMP):
+        raise TypeError(f"save_promp(promp, path) takes a ProMP, got {type(promp).__name__}")
+    payload = promp_to_dict(promp)
+    try:
+        promp_from_dict(payload)
+    except ValueError as err:
+        raise ValueError(f"cannot save the ProMP to '{os.fspath(path)}': {err}") from None
+    return write_versioned(path, PROMP_KIND, PROMP_VERSION, payload)
+
+
+def load_promp(path: str | os.PathLike, *, accept_edits: bool = False) -> ProMP:
+    """The ProMP of a file written by ``save_promp``. A corrupted, truncated, foreign or
+    too-new file raises ValueError naming the file and what is wrong (a bad field by its
+    name); ``accept_edits=True`` loads a hand-edited file that still validates, with an
+    ``EditedFileWarning``."""
+    return load_versioned(path, PROMP_KIND, accept_edits=accept_edits, stacklevel=2)
+
+
+register_kind(LIBRARY_KIND, LIBRARY_VERSION, lambda payload, version: library_from_dict(payload))
+register_kind(PROMP_KIND, PROMP_VERSION, lambda payload, version: promp_from_dict(payload))
+
+__all__ = ["save_library", "load_library", "save_promp", "load_promp", "library_to_dict",
+           "library_from_dict", "promp_to_dict", "promp_from_dict"]
