@@ -25,6 +25,7 @@ def _simulator(kind: str, duration: float):
     from mpdrake.diagrams.ball_swap_world import (SwapContact, SwapPalm, build_ball_swap_world,
                                                  hand_reference, joint_goal)
     from mpdrake.models.agilus import AgilusDescription
+    from mpdrake.models.gifu_hand import ACTUATED
     from mpdrake.systems.ball_swap.fingers import finger_sines
     home = AgilusDescription().home
     t = np.arange(0.0, duration + 0.1, 0.004)
@@ -34,7 +35,7 @@ def _simulator(kind: str, duration: float):
         builder = DiagramBuilder()
         rsi = build_agilus_rsi(joint_goal(t, Q)(builder), builder=builder)
         return Simulator(rsi.diagram)
-    q, v = finger_sines(t)
+    q, v = finger_sines(t, motors=ACTUATED)
     contact = SwapContact(model="hydroelastic" if kind == "ball_swap_skin" else "point")
     palm = SwapPalm(eminences=kind != "ball_swap_flat")
     world = build_ball_swap_world(joint_goal(t, Q), hand_reference(t, q, v), contact=contact,

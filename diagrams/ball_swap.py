@@ -18,6 +18,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from mpdrake.models.agilus import AgilusDescription
+from mpdrake.models.gifu_hand import ACTUATED
 from mpdrake.systems.ball_swap import cycles, detector
 from mpdrake.systems.ball_swap.demonstrator import Learner, trial_score
 from mpdrake.systems.ball_swap.demonstrator_system import DemonstratorTracker
@@ -64,7 +65,7 @@ def teleoperation_session(trials: int, cycles_per_trial: int = 2, random_state: 
     arm = swap_arm()
     duration = trials * cycles_per_trial * PERIOD
     t = np.arange(0.0, duration + 0.1, 4e-3)
-    q, v = finger_sines(t)
+    q, v = finger_sines(t, motors=ACTUATED)
     learner = Learner.start(random_state)
     theta = learner.propose()
     holder = {}
@@ -130,7 +131,7 @@ def replay_cycle(t_cycle, Q_cycle, balls_start, repeats: int = 10, stop_on_failu
     balls starting at ``balls_start`` (2 × 3, palm frame) and the arm at the cycle's start.
     Returns each loop's verdict (stopping at the first failure with ``stop_on_failure``)."""
     t, Q, paused = cycles.looped(t_cycle, Q_cycle, repeats)
-    q, v = finger_sines(t, paused=paused)
+    q, v = finger_sines(t, motors=ACTUATED, paused=paused)
     arm = AgilusDescription(home=np.asarray(Q_cycle[0], float))
     world = build_ball_swap_world(joint_goal(t, Q), hand_reference(t, q, v), description=arm)
     simulator = Simulator(world.rsi.diagram)
@@ -166,7 +167,7 @@ def policy_run(policy: SwapPolicy, n_cycles: int, tempo: float = 1.0,
     period = PERIOD / tempo
     duration = settle / tempo + n_cycles * period
     t_arm, Q = policy.arm(duration + 0.1, tempo)
-    q, v = policy.hand(t_arm, tempo)
+    q, v = policy.hand(t_arm, tempo, motors=ACTUATED)
     arm = AgilusDescription(home=Q[0])
     world = build_ball_swap_world(joint_goal(t_arm, Q), hand_reference(t_arm, q, v),
                                   description=arm, meshcat=meshcat)
@@ -204,7 +205,7 @@ def scripted_run(duration: float, balls_offset=None, roll_offset_deg: float = 0.
     sines for ``duration`` s (joint mode), the balls at BALLS_START + ``balls_offset``
     (2 × 3, m); ``world_options`` go to ``build_ball_swap_world`` (contact, time_step)."""
     t = np.arange(0.0, duration + 0.1, 4e-3)
-    q, v = finger_sines(t)
+    q, v = finger_sines(t, motors=ACTUATED)
     world = build_ball_swap_world(joint_goal(t, scripted_palm_motion(t, roll_offset_deg,
                                                                      phase_offset)),
                                   hand_reference(t, q, v), description=swap_arm(),

@@ -15,8 +15,8 @@ RNG = np.random.default_rng(5)
 
 def test_finger_sines_follow_the_thesis_table():
     t = np.linspace(0.0, 8.0, 2001)
-    q, v = fingers.finger_sines(t)
-    home = fingers.hand_home()
+    q, v = fingers.finger_sines(t, motors=ACTUATED)
+    home = fingers.hand_home(ACTUATED)
     # index j2 (thesis index 1): 30° at phase 0.2π; little j3 (index 11): 20° at 1.4π
     j = ACTUATED.index("index_j2")
     np.testing.assert_allclose(q[:, j] - home[j], np.radians(30) * np.sin(0.5 * np.pi * t
@@ -36,15 +36,31 @@ def test_finger_sines_follow_the_thesis_table():
 def test_paused_hand_holds_its_phase():
     t = np.arange(0.0, 6.0 + 1e-9, 0.004)
     paused = (t > 2.0) & (t <= 3.0)
-    q, v = fingers.finger_sines(t, paused=paused)
-    q_ref, _ = fingers.finger_sines(np.array([0.0, 2.0, 5.0]))
+    q, v = fingers.finger_sines(t, motors=ACTUATED, paused=paused)
+    q_ref, _ = fingers.finger_sines(np.array([0.0, 2.0, 5.0]), motors=ACTUATED)
     np.testing.assert_allclose(q[np.searchsorted(t, 2.5)], q_ref[1], atol=1e-9)
     assert np.all(v[paused] == 0.0)
     # after the pause the hand resumes where it stopped: at 6 s it is where 5 s would be
     np.testing.assert_allclose(q[-1], q_ref[2], atol=1e-9)
     with pytest.raises(ValueError):
-        fingers.finger_sines(t, omega=0.0)
+        fingers.finger_sines(t, omega=0.0, motors=ACTUATED)
 
+
+
+def test_finger_sines_follow_the_motor_order_given():
+    """The method holds no hand model: the columns follow the names it is given."""
+    t = np.linspace(0.0, 4.0, 101)
+    q, v = fingers.finger_sines(t, motors=ACTUATED)
+    reordered = ACTUATED[::-1]
+    q_r, v_r = fingers.finger_sines(t, motors=reordered)
+    np.testing.assert_array_equal(q_r, q[:, ::-1])
+    np.testing.assert_array_equal(v_r, v[:, ::-1])
+    with pytest.raises(ValueError, match="missing fingers"):
+        fingers.finger_sines(t, motors=[m for m in ACTUATED if m != "ring_j2"])
+    with pytest.raises(ValueError, match="unknown"):
+        fingers.finger_sines(t, motors=[*ACTUATED, "wrist"])
+    with pytest.raises(TypeError):
+        fingers.finger_sines(t)
 
 def _balls(a_path, b_path):
     return np.hstack([a_path, b_path])

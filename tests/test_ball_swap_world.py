@@ -10,13 +10,14 @@ from mpdrake.diagrams.agilus import build_agilus_rsi
 from mpdrake.diagrams.ball_swap_world import (BALL_RADIUS, X_FLANGE_PALM, build_ball_swap_world,
                                              hand_reference, joint_goal)
 from mpdrake.models.agilus import AgilusDescription
+from mpdrake.models.gifu_hand import ACTUATED
 from mpdrake.systems.ball_swap import fingers
 
 HOME = AgilusDescription().home
 
 
 def _world(t, Q, paused=None):
-    q, v = fingers.finger_sines(t, paused=paused)
+    q, v = fingers.finger_sines(t, motors=ACTUATED, paused=paused)
     return build_ball_swap_world(joint_goal(t, Q), hand_reference(t, q, v))
 
 
@@ -44,7 +45,7 @@ def test_bare_arm_keeps_its_plant():
 
 def test_rejects_steps_over_a_millisecond():
     t = np.array([0.0, 1.0])
-    q, v = fingers.finger_sines(t)
+    q, v = fingers.finger_sines(t, motors=ACTUATED)
     with pytest.raises(ValueError, match="1 ms"):
         build_ball_swap_world(joint_goal(t, np.tile(HOME, (2, 1))), hand_reference(t, q, v),
                               time_step=2e-3)
@@ -60,7 +61,7 @@ def test_the_optional_skin_is_a_compliant_layer_over_the_hand():
     from mpdrake.diagrams.ball_swap_world import SwapContact
     skin = SwapContact(model="hydroelastic", skin_modulus=2.0e6, skin_thickness=4.0e-3)
     t = np.array([0.0, 1.0])
-    q, v = fingers.finger_sines(t)
+    q, v = fingers.finger_sines(t, motors=ACTUATED)
     world = build_ball_swap_world(joint_goal(t, np.tile(HOME, (2, 1))), hand_reference(t, q, v),
                                   contact=skin)
     plant = world.rsi.robot.plant
@@ -106,7 +107,7 @@ def test_the_palm_eminences_are_two_capsules_along_its_edges():
     from mpdrake.models.gifu_hand import HandDescription
     hand, r = HandDescription(), 0.008
     t = np.array([0.0, 1.0])
-    q, v = fingers.finger_sines(t)
+    q, v = fingers.finger_sines(t, motors=ACTUATED)
     world = build_ball_swap_world(joint_goal(t, np.tile(HOME, (2, 1))), hand_reference(t, q, v),
                                   palm_shape=SwapPalm(eminences=True, radius=r))
     plant, palm = world.rsi.robot.plant, world.payload.palm
@@ -158,7 +159,7 @@ def test_a_ball_rolls_to_the_eminence_and_stops_there(roll_deg):
     t = np.array([0.0, 0.5, 2.5])
     Q = np.tile(swap_arm().home, (3, 1))
     Q[1:, 5] += np.radians(roll_deg)
-    q, v = fingers.finger_sines(t, paused=np.ones(3, bool))
+    q, v = fingers.finger_sines(t, motors=ACTUATED, paused=np.ones(3, bool))
     start = np.array([[0.025, 0.0, 0.0125 + R], [-0.035, 0.0, 0.0125 + R]])
     rest = {}
     for pads in (False, True) if roll_deg < 0 else (True,):

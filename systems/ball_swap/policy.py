@@ -54,9 +54,11 @@ class SwapPolicy:
         rollout = self.primitive.rollout(duration, dt, tempo=self.primitive.tempo * tempo)
         return rollout.t, self.pca.reconstruct(rollout.position)
 
-    def hand(self, t, tempo: float = 1.0, paused=None) -> tuple[np.ndarray, np.ndarray]:
-        """The motors' (q, v) at times t: the finger sines at ω · ``tempo``."""
-        return finger_sines(t, OMEGA * tempo, paused=paused)
+    def hand(self, t, tempo: float = 1.0, paused=None, *, motors
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """The motors' (q, v) at times t: the finger sines at ω · ``tempo`` (``motors``: the
+        hand's motor joint names in its actuation order, as ``finger_sines``)."""
+        return finger_sines(t, OMEGA * tempo, motors=motors, paused=paused)
 
 
 def fit_policy(t, Q, components: int = 1, n_kernels: int | None = None,
