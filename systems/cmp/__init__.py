@@ -14,12 +14,13 @@ primitive of the task's joint torques, executed by low-gain impedance control.
 """
 
 from .fit import fit_cmp, fit_torque_primitive, task_torques
-from .generalisation import CmpDatabase, CmpGeneraliser, CmpLayout
+from .generalisation import CmpDatabase, CmpGeneraliser, CmpLayout, query_vector
 from .generalised_dmp import GeneralisedDmp
-from .generaliser_io import load_generaliser, save_generaliser
+from .generaliser_io import (generaliser_from_dict, generaliser_to_dict, load_generaliser,
+                            save_generaliser)
 from .generaliser_source import CmpGeneraliserSource
 from .impedance import CompliantImpedanceController, damping_for, select_model
-from .io import load_cmp, save_cmp
+from .io import cmp_from_dict, cmp_to_dict, load_cmp, save_cmp
 from .learning import Schedule, ScheduledRun, learn_cmp, run_schedule
 from .torque_primitive import CompliantMovementPrimitive, TorquePrimitive
 from .torque_source import TorquePrimitiveSource
@@ -28,4 +29,6 @@ __all__ = ["fit_cmp", "fit_torque_primitive", "task_torques", "CompliantImpedanc
            "damping_for", "select_model", "load_cmp", "save_cmp", "Schedule", "ScheduledRun",
            "learn_cmp", "run_schedule", "CompliantMovementPrimitive", "TorquePrimitive",
            "TorquePrimitiveSource", "CmpDatabase", "CmpGeneraliser", "CmpLayout",
-           "CmpGeneraliserSource", "save_generaliser", "load_generaliser", "GeneralisedDmp"]
+           "CmpGeneraliserSource", "save_generaliser", "load_generaliser", "GeneralisedDmp",
+           "query_vector", "cmp_to_dict", "cmp_from_dict", "generaliser_to_dict",
+           "generaliser_from_dict"]

@@ -4,9 +4,11 @@ and the transfer of the timing to actuation space."""
 
 from .lp import compose_velocity
 from .plan import (Activation, ComposedPlan, PointPlan, actuation_plan, actuation_promps,
-                   compose_point, task_plan, transition_weights)
+                   blended, compose_point, task_plan, transition_weights)
+from .planner import PlannerState, ProMPPlanner
 from .segmentation import add_intermediate, change_points, periodic_phases
 
 __all__ = ["compose_velocity", "Activation", "ComposedPlan", "PointPlan", "actuation_plan",
-           "actuation_promps", "compose_point", "task_plan", "transition_weights",
-           "add_intermediate", "change_points", "periodic_phases"]
+           "actuation_promps", "compose_point", "task_plan", "transition_weights", "blended",
+           "add_intermediate", "change_points", "periodic_phases", "ProMPPlanner",
+           "PlannerState"]

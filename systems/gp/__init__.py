@@ -7,8 +7,9 @@ generalise compliant movement primitives over task queries, eqs (36)-(39). Pure 
   hyperparameter search (``HyperparameterBounds``).
 """
 
-from .likelihood import HyperparameterBounds, log_marginal_likelihood, squared_distances
+from .likelihood import (HyperparameterBounds, fit_hyperparameters, log_marginal_likelihood,
+                         squared_distances)
 from .process import ExtrapolationWarning, GaussianProcess
 
 __all__ = ["GaussianProcess", "ExtrapolationWarning", "HyperparameterBounds",
-           "log_marginal_likelihood", "squared_distances"]
+           "log_marginal_likelihood", "squared_distances", "fit_hyperparameters"]

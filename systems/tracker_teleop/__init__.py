@@ -9,6 +9,7 @@ robot's frame → the relative PD of Algorithm 1 at the RSI cycle.
 - ``cartesian``: the flange's state and the commanded pose in Cartesian mode.
 """
 
+from .cartesian import CommandPose, FlangeState
 from .controller import RSI_CYCLE, RelativePdController
 from .mapping import CAMERA_TO_ROBOT, MarkerOffsets
 from .relative_pd import CARTESIAN_GAINS, JOINT_GAINS, RelativePdGains
@@ -16,4 +17,4 @@ from .tracker import MarkerMotion, OpticalTracker, TrackerTarget
 
 __all__ = ["RSI_CYCLE", "RelativePdController", "CAMERA_TO_ROBOT", "MarkerOffsets",
            "CARTESIAN_GAINS", "JOINT_GAINS", "RelativePdGains", "MarkerMotion",
-           "OpticalTracker", "TrackerTarget"]
+           "OpticalTracker", "TrackerTarget", "FlangeState", "CommandPose"]
