@@ -32,7 +32,7 @@ FIT_TARGET_MS, ROLLOUT_TARGET_MS = 2.0, 5.0
 
 
 def demonstration():
-    from mpdrake.experiments.demonstrations import reach_demo
+    from mpdrake.demonstrations import reach_demo
     t, Y = reach_demo()  # 1001 samples at 500 Hz over 2 s
     keep = slice(0, 1000)
     return t[keep], Y[keep]
@@ -126,7 +126,7 @@ def bench_concurrent(quick: bool, processes: int = 2) -> None:
 
 
 def _reach_primitive():
-    from mpdrake.experiments.demonstrations import reach_demo
+    from mpdrake.demonstrations import reach_demo
     return import_fit_dmp()(*reach_demo(), "ijspeert2013")
 
 

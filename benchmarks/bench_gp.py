@@ -31,7 +31,7 @@ PREDICT_TARGET_US = 50.0
 def example_cmps(n_examples: int, n_kernels: int = 20):
     """``n_examples`` synthetic CMPs on a mass (0-3 kg) × height (0.6-0.9 m) grid whose
     parameters vary smoothly with the query (and a little noise, as learned ones do)."""
-    from mpdrake.experiments.demonstrations import reach_demo
+    from mpdrake.demonstrations import reach_demo
     from mpdrake.systems.cmp import CompliantMovementPrimitive, TorquePrimitive
     from mpdrake.systems.dmp import fit_dmp, formulation
     t, Y = reach_demo()

@@ -15,7 +15,7 @@ from mpdrake.systems.dmp.fit import fit_dmp
 from mpdrake.progress import advance
 from mpdrake.systems.dmp.io import save_primitive
 
-from .demonstrations import reach_demo
+from mpdrake.demonstrations import reach_demo
 
 GOAL_SHIFT = np.array([0.3, 0.2, -0.2, 0.3, 0.3, 0.2, 0.4])  # rad, the new goal's offset
 SLOW_DOWN_AT, SLOW_DOWN = 0.6, 1.6  # at t = 0.6 s, τ becomes 1.6 τ

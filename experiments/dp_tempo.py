@@ -25,7 +25,7 @@ from mpdrake.systems.dmp.primitive import formulation
 from mpdrake.systems.dmp.phase import DiscretePeriodicPhase
 
 from . import summary as report
-from .demonstrations import discrete_periodic_demo
+from mpdrake.demonstrations import discrete_periodic_demo
 
 NAME = "dp-tempo"
 OMEGA, SLOW_OMEGA, T_D = 4 * np.pi, 2 * np.pi, 1.0

@@ -19,7 +19,7 @@ from mpdrake.diagrams.arm import ArmDiagram, ArmGains, build_arm, build_dmp_arm
 from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, UNMODELLED_HAND, CmpArm, ControllerModel,
                                       World, build_cmp_arm)
 from mpdrake.diagrams.describe import connections
-from mpdrake.experiments.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
+from mpdrake.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
 from mpdrake.models import Lwr4Description, make_lwr4_plant
 from mpdrake.sweep import RunFailure, Stage, Sweep, SweepError, run_sweep
 from mpdrake.systems.cmp import (CompliantImpedanceController, CompliantMovementPrimitive,

@@ -14,7 +14,7 @@ import pytest
 # that they drive the robot like the blocks they stand in for.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
-from mpdrake.experiments.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
+from mpdrake.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
 
 
 @pytest.fixture(scope="session")

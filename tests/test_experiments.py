@@ -344,7 +344,7 @@ def test_demo_writes_its_outputs(tmp_path, capsys, caplog):
     # The numbers behind the summary, recomputed from the CSV: reproduction within 1 % of the
     # range, the new goal reached.
     from mpdrake.experiments.demo import GOAL_SHIFT
-    from mpdrake.experiments.demonstrations import reach_demo
+    from mpdrake.demonstrations import reach_demo
     t, Y = reach_demo()
     rep = np.array([[float(r[f"q{i}"]) for i in range(1, 8)] for r in rows if r["run"] == "reproduction"])
     rep_t = np.array([float(r["t"]) for r in rows if r["run"] == "reproduction"])

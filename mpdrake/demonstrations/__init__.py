@@ -1,4 +1,5 @@
-"""Demonstrations shipped with mpdrake, and synthetic ones with known structure for tests."""
+"""Demonstrations shipped with mpdrake (``reach_demo``: data/lwr4_reach_demo.csv), and synthetic
+ones with known structure (``periodic_demo``, ``discrete_periodic_demo``)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ def reach_demo() -> tuple[np.ndarray, np.ndarray]:
 
     2 s at 500 Hz; see ``data/make_reach_demo.py`` for how it was made.
     """
-    with resources.files("mpdrake.experiments").joinpath("data/lwr4_reach_demo.csv").open() as f:
+    with resources.files(__name__).joinpath("data/lwr4_reach_demo.csv").open() as f:
         data = np.loadtxt(f, delimiter=",", skiprows=1)
     return data[:, 0], data[:, 1:]
 
@@ -38,3 +39,6 @@ def periodic_demo(period: float = 1.5, periods: float = 4.0, dt: float = 2e-3
     y = np.column_stack([0.3 * np.sin(w * t) + 0.1 * np.cos(2 * w * t + 0.3),
                          1.0 + 0.2 * np.sin(w * t) ** 3])
     return t, y
+
+
+__all__ = ["reach_demo", "periodic_demo", "discrete_periodic_demo"]
