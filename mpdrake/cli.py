@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.list and args.name:
         reproduce.error(f"give either --list or a NAME, not both (got --list and {args.name!r})")
     if args.list or not args.name:
-        for name, (_, description) in EXPERIMENTS.items():
+        for name, description in EXPERIMENTS.descriptions().items():  # imports none of them
             print(f"{name:16s} {description}")
         return 0
     if args.name not in EXPERIMENTS:
