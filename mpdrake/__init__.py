@@ -7,45 +7,101 @@
     arm = mp.build_dmp_arm(dmp)                    # the DMP drives a simulated LWR-4 arm
     mp.save_primitive(dmp, "reach.json")
 
-The methods live in ``mpdrake.systems.<method>`` (``dmp``, ``cmp``), the robots in
-``mpdrake.models``, complete worlds in ``mpdrake.diagrams``, the papers' experiments in
-``mpdrake.experiments`` (``mpdrake reproduce NAME`` on the command line), and ``Sweep`` runs
-many independent simulations on every core or on a Dask cluster.
+and one namespace per method, each with every public block and function of the method (its
+``__all__``) and a docstring naming the paper:
+
+=================  ==============================================================================
+``mp.dmp``         dynamic movement primitives (Ijspeert et al. 2013; Deniša et al. 2016; Gams et al. 2015)
+``mp.cmp``         compliant movement primitives (Deniša et al. 2016)
+``mp.coupling``    coupling of DMPs by iterative learning control (Gams et al. 2015)
+``mp.gp``          Gaussian-process regression (Rasmussen and Williams 2006; Deniša et al. 2016)
+``mp.promp``       probabilistic movement primitives (Paraschos et al. 2013; Oikonomou et al. 2023)
+``mp.ssgpr``       incremental sparse spectrum GP regression (Gijsberts and Metta 2013)
+``mp.composition`` composing ProMPs along a path (Oikonomou et al. 2023)
+``mp.cpg``         central pattern generators, MP-D2P (Oikonomou et al. 2023; Crespi et al. 2008)
+``mp.friction``    joint friction and its identification (the Dexterous Manipulation thesis)
+``mp.observers``   disturbance and momentum observers, fingertip forces (the thesis)
+``mp.admittance``  the admittance loop (the thesis)
+``mp.skills``      the rotation-invariant DMP and the skill library (Fang et al. 2019)
+``mp.teleop``      wearable-device teleoperation (Fang et al. 2019); ``mp.teleop.tracker``:
+                   optical-tracker teleoperation of the KR AGILUS (the thesis)
+``mp.ball_swap``   human-in-the-loop ball swapping (the thesis)
+``mp.robots``      the robots and scenes (``mpdrake.models``)
+``mp.worlds``      complete worlds (``mpdrake.diagrams``)
+=================  ==============================================================================
+
+Each namespace (and each name above) is imported when it is first used, so ``import
+mpdrake`` itself loads no method, robot or experiment. The papers' experiments are in
+``mpdrake.experiments`` (``mpdrake reproduce NAME`` on the command line), the demonstrations
+in ``mpdrake.demonstrations``, and ``Sweep`` runs many independent simulations on every core
+or on a Dask cluster.
 """
+
+from __future__ import annotations
+
+from importlib import import_module as _import_module
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-from mpdrake.diagrams.arm import ArmDiagram, ArmGains, build_arm, build_dmp_arm
-from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, UNMODELLED_HAND, CmpArm, ControllerModel,
-                                      World, build_cmp_arm)
-from mpdrake.diagrams.describe import connections
-from mpdrake.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
-from mpdrake.models import Lwr4Description, make_lwr4_plant
-from mpdrake.sweep import RunFailure, Stage, Sweep, SweepError, run_sweep
-from mpdrake.systems.cmp import (CompliantImpedanceController, CompliantMovementPrimitive,
-                                 Schedule, TorquePrimitive, TorquePrimitiveSource, fit_cmp,
-                                 fit_torque_primitive, learn_cmp, load_cmp, run_schedule,
-                                 save_cmp)
-from mpdrake.systems.dmp import (PRESETS, CanonicalSystem, DiscretePeriodicPhase, DiscretePhase,
-                                 Dmp, DmpFormulation, DmpPorts, DmpPrimitive, PeriodicPhase,
-                                 add_dmp, fit_dmp, formulation, load_primitive, save_primitive)
+#: The namespaces, one per method, plus the robots and the worlds: mpdrake.<name>.
+NAMESPACES = ("dmp", "cmp", "coupling", "gp", "promp", "ssgpr", "composition", "cpg",
+              "friction", "observers", "admittance", "skills", "teleop", "ball_swap",
+              "robots", "worlds")
 
-__all__ = [
-    "__version__",
-    # DMPs
-    "fit_dmp", "formulation", "PRESETS", "DmpFormulation", "DmpPrimitive", "DiscretePhase",
-    "PeriodicPhase", "DiscretePeriodicPhase", "Dmp", "CanonicalSystem", "add_dmp", "DmpPorts",
-    "save_primitive", "load_primitive",
-    # compliant movement primitives
-    "TorquePrimitive", "CompliantMovementPrimitive", "fit_torque_primitive", "fit_cmp",
-    "learn_cmp", "Schedule", "run_schedule", "TorquePrimitiveSource",
-    "CompliantImpedanceController", "save_cmp", "load_cmp",
-    # robots and worlds
-    "make_lwr4_plant", "Lwr4Description", "build_arm", "build_dmp_arm", "ArmDiagram", "ArmGains",
-    "build_cmp_arm", "CmpArm", "World", "ControllerModel", "PAPER_MODEL", "UNMODELLED_HAND",
-    "connections",
-    # demonstrations
-    "reach_demo", "periodic_demo", "discrete_periodic_demo",
-    # sweeps of independent runs
-    "Sweep", "Stage", "run_sweep", "SweepError", "RunFailure",
-]
+#: The names a first program needs, each → the module it comes from.
+_NAMES = {
+    **dict.fromkeys(("fit_dmp", "formulation", "PRESETS", "DmpFormulation", "DmpPrimitive",
+                     "DiscretePhase", "PeriodicPhase", "DiscretePeriodicPhase", "Dmp",
+                     "CanonicalSystem", "add_dmp", "DmpPorts", "save_primitive",
+                     "load_primitive"), "mpdrake.dmp"),
+    **dict.fromkeys(("TorquePrimitive", "CompliantMovementPrimitive", "fit_torque_primitive",
+                     "fit_cmp", "learn_cmp", "Schedule", "run_schedule",
+                     "TorquePrimitiveSource", "CompliantImpedanceController", "save_cmp",
+                     "load_cmp"), "mpdrake.cmp"),
+    **dict.fromkeys(("make_lwr4_plant", "Lwr4Description"), "mpdrake.robots"),
+    **dict.fromkeys(("build_arm", "build_dmp_arm", "ArmDiagram", "ArmGains", "build_cmp_arm",
+                     "CmpArm", "World", "ControllerModel", "PAPER_MODEL", "UNMODELLED_HAND",
+                     "connections"), "mpdrake.worlds"),
+    **dict.fromkeys(("reach_demo", "periodic_demo", "discrete_periodic_demo"),
+                    "mpdrake.demonstrations"),
+    **dict.fromkeys(("Sweep", "Stage", "run_sweep", "SweepError", "RunFailure"),
+                    "mpdrake.sweep"),
+}
+
+#: Subpackages reachable as attributes (mp.systems, mp.experiments, ...), imported on use.
+_SUBPACKAGES = ("systems", "diagrams", "models", "experiments", "common", "sweep",
+                "demonstrations", "progress", "cli")
+
+__all__ = ["__version__", *_NAMES, *NAMESPACES]
+
+
+def __getattr__(name: str):
+    if name in NAMESPACES or name in _SUBPACKAGES:
+        return _import_module(f"{__name__}.{name}")
+    if name in _NAMES:
+        value = getattr(_import_module(_NAMES[name]), name)
+        globals()[name] = value  # later look-ups skip this function
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__, *_SUBPACKAGES})
+
+
+if TYPE_CHECKING:  # what static analysers and IDEs see: the same names, imported eagerly
+    from mpdrake import (admittance, ball_swap, cmp, composition, coupling, cpg, dmp,
+                         friction, gp, observers, promp, robots, skills, ssgpr, teleop, worlds)
+    from mpdrake.cmp import (CompliantImpedanceController, CompliantMovementPrimitive, Schedule,
+                             TorquePrimitive, TorquePrimitiveSource, fit_cmp,
+                             fit_torque_primitive, learn_cmp, load_cmp, run_schedule, save_cmp)
+    from mpdrake.demonstrations import discrete_periodic_demo, periodic_demo, reach_demo
+    from mpdrake.dmp import (PRESETS, CanonicalSystem, DiscretePeriodicPhase, DiscretePhase, Dmp,
+                             DmpFormulation, DmpPorts, DmpPrimitive, PeriodicPhase, add_dmp,
+                             fit_dmp, formulation, load_primitive, save_primitive)
+    from mpdrake.robots import Lwr4Description, make_lwr4_plant
+    from mpdrake.sweep import RunFailure, Stage, Sweep, SweepError, run_sweep
+    from mpdrake.worlds import (PAPER_MODEL, UNMODELLED_HAND, ArmDiagram, ArmGains, CmpArm,
+                                ControllerModel, World, build_arm, build_cmp_arm,
+                                build_dmp_arm, connections)

@@ -1,0 +1,61 @@
+"""Complete worlds (``mpdrake.diagrams``): builders that take a robot and wire plant,
+controllers, primitives and sensor/actuator models into one Diagram, with the dataclasses
+that configure them and the handles they return.
+
+- "DMP drives the arm" (``build_arm``, ``build_dmp_arm``) and the CMP arm with gripper,
+  friction, payload, grasp, obstacle and loop latency (``build_cmp_arm``; Deniša et al. 2016);
+- the arm turning a table's crank handle (``build_handle_arm``, ``build_online_handle_arm``;
+  Deniša et al. 2016);
+- the dual-arm coupling loop (``build_dual_arm``, ``coupling_response``; Gams et al. 2015);
+- the soft arm under its planner or its CPG (``build_soft_arm_planner``,
+  ``build_soft_arm_cpg``, ``add_soft_arm``; Oikonomou et al. 2023);
+- wearable-device teleoperation of Baxter (``build_teleop``; Fang et al. 2019);
+- the sensorless hand (``build_hand_world``, ``identify_friction``), the KR AGILUS under RSI
+  (``build_agilus_rsi``) and the ball-swapping world (``build_ball_swap_world``; the thesis
+  "Dexterous Manipulation with a Robotic Hand");
+- parts every world may use: joint friction (``add_joint_friction``,
+  ``add_piecewise_friction``), a weld grasp (``WeldGrasp``), and ``connections(diagram)``,
+  a diagram's wiring as text.
+"""
+
+from mpdrake.diagrams.agilus import AgilusRsi, build_agilus_rsi
+from mpdrake.diagrams.arm import ArmDiagram, ArmGains, build_arm, build_dmp_arm
+from mpdrake.diagrams.ball_swap_world import BallSwapWorld, build_ball_swap_world
+from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, UNMODELLED_HAND, CmpArm, ControllerModel,
+                                      World, build_cmp_arm)
+from mpdrake.diagrams.describe import connections
+from mpdrake.diagrams.dual_arm import DualArm, DualArmGains, build_dual_arm
+from mpdrake.diagrams.dual_arm_log import EpochLog, EpochMetrics
+from mpdrake.diagrams.dual_arm_response import coupling_response
+from mpdrake.diagrams.friction import JointFriction, add_joint_friction, add_piecewise_friction
+from mpdrake.diagrams.grasp import WeldGrasp
+from mpdrake.diagrams.hand import HandWorld, HandWorldOptions, build_hand_world
+from mpdrake.diagrams.hand_identify import FrictionIdentification, identify_friction
+from mpdrake.diagrams.handle_arm import (HandleArm, HandleWorld, HandStart,
+                                         build_handle_arm, build_online_handle_arm)
+from mpdrake.diagrams.soft_arm import SoftArmPorts, add_soft_arm
+from mpdrake.diagrams.soft_arm_cpg import SoftArmCpgWorld, build_soft_arm_cpg
+from mpdrake.diagrams.soft_arm_planner import SoftArmPlannerWorld, build_soft_arm_planner
+from mpdrake.diagrams.teleop import TeleopDiagram, TeleopSettings, build_teleop
+
+__all__ = [
+    # arms driven by DMPs and CMPs (Deniša et al. 2016)
+    "build_arm", "build_dmp_arm", "ArmDiagram", "ArmGains", "build_cmp_arm", "CmpArm",
+    "World", "ControllerModel", "PAPER_MODEL", "UNMODELLED_HAND",
+    "build_handle_arm", "build_online_handle_arm", "HandleArm", "HandleWorld", "HandStart",
+    # the dual arm (Gams et al. 2015)
+    "build_dual_arm", "DualArm", "DualArmGains", "EpochLog", "EpochMetrics",
+    "coupling_response",
+    # the soft arm (Oikonomou et al. 2023)
+    "add_soft_arm", "SoftArmPorts", "build_soft_arm_cpg", "SoftArmCpgWorld",
+    "build_soft_arm_planner", "SoftArmPlannerWorld",
+    # teleoperation of Baxter (Fang et al. 2019)
+    "build_teleop", "TeleopDiagram", "TeleopSettings",
+    # the hand, the KR AGILUS and ball swapping (the Dexterous Manipulation thesis)
+    "build_hand_world", "HandWorld", "HandWorldOptions", "identify_friction",
+    "FrictionIdentification", "build_agilus_rsi", "AgilusRsi", "build_ball_swap_world",
+    "BallSwapWorld",
+    # parts of any world
+    "add_joint_friction", "add_piecewise_friction", "JointFriction", "WeldGrasp",
+    "connections",
+]
