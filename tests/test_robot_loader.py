@@ -179,7 +179,7 @@ def test_a_box_bounds_the_mesh_it_replaces(tmp_path):
     # A 2 x 4 x 6 cm box mesh offset by (1, 2, 3) cm, as an ASCII STL.
     corners = np.array([[x, y, z] for x in (0, .02) for y in (0, .04) for z in (0, .06)])
     corners += [0.01, 0.02, 0.03]
-    facets = "".join(f"facet normal 0 0 0\nouter loop\n" + "".join(
+    facets = "".join("facet normal 0 0 0\nouter loop\n" + "".join(
         f"vertex {a} {b} {c}\n" for a, b, c in corners[[i, (i + 1) % 8, (i + 2) % 8]])
         + "endloop\nendfacet\n" for i in range(8))
     (tmp_path / "box.stl").write_text(f"solid box\n{facets}endsolid box\n")

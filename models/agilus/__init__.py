@@ -26,7 +26,7 @@ Example::
 from .description import HOME_DEG as AGILUS_HOME_DEG
 from .description import JOINTS as AGILUS_JOINTS
 from .description import AgilusDescription
-from .plant import AgilusPlant, add_agilus, make_agilus_plant
+from .plant import AgilusPlant, add_agilus, agilus_robot, make_agilus_plant
 
-__all__ = ["AgilusDescription", "AgilusPlant", "add_agilus", "make_agilus_plant",
+__all__ = ["AgilusDescription", "AgilusPlant", "add_agilus", "make_agilus_plant", "agilus_robot",
            "AGILUS_JOINTS", "AGILUS_HOME_DEG"]

@@ -4,13 +4,14 @@ PD on every actuator (the KUKA controller's servo), gravity compensated by the s
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Cylinder, SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (FixedOffsetFrame, Frame, ModelInstanceIndex,
                                     PdControllerGains, RevoluteJoint, RigidBody,
                                     RotationalInertia, SpatialInertia)
@@ -18,6 +19,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from mpdrake.common.validation import check_plant_time_step
 
+from ..robot import RobotDescription
 from .description import AXES, JOINTS, LINK_SHAPES, ORIGINS, AgilusDescription
 
 _ORANGE, _GREY = [0.95, 0.45, 0.05, 1.0], [0.3, 0.3, 0.32, 1.0]
@@ -98,6 +100,20 @@ def add_agilus(plant: MultibodyPlant, description: AgilusDescription = AgilusDes
     return arm, flange
 
 
+def _add_agilus_model(description: AgilusDescription, plant, parser) -> ModelInstanceIndex:
+    return add_agilus(plant, description)[0]
+
+
+def agilus_robot(description: AgilusDescription = AgilusDescription()) -> RobotDescription:
+    """The KR AGILUS as a :class:`~mpdrake.models.robot.RobotDescription` (built in code by
+    ``add_agilus``, which welds its base and gives every actuator the servo's PD gains),
+    its tool frame KUKA's $FLANGE, home ``description.home``."""
+    return RobotDescription(name="agilus",
+                            add_model=functools.partial(_add_agilus_model, description),
+                            actuated=JOINTS, tool_frame="flange",
+                            home=tuple(description.home))
+
+
 def make_agilus_plant(description: AgilusDescription = AgilusDescription(), *,
                       time_step: float = 1e-3, builder: DiagramBuilder | None = None,
                       add_payload: Callable | None = None, load: SpatialInertia | None = None
@@ -111,11 +127,10 @@ def make_agilus_plant(description: AgilusDescription = AgilusDescription(), *,
     rigid load welded to the flange instead (KUKA's load data: mass, centre of mass and
     inertia about it in the flange frame), for a controller's model of the loaded arm."""
     time_step = check_plant_time_step(time_step, "make_agilus_plant")
-    if builder is not None:
-        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step)
-    else:
-        plant, scene_graph = MultibodyPlant(time_step), None
-    arm, flange = add_agilus(plant, description)
+    built = agilus_robot(description).build(time_step=time_step, builder=builder,
+                                            finalize=False)
+    plant, scene_graph, arm = built.plant, built.scene_graph, built.instance
+    flange = plant.GetFrameByName("flange", arm)
     payload = None
     if load is not None:
         body = plant.AddRigidBody("load", arm, load)
