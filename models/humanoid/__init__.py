@@ -70,7 +70,7 @@ Example::
 
 from .description import (ARM_JOINTS, CB_I_HEIGHT, CB_I_MASS, HOME, SIDES, HumanoidDescription,
                           box_pose_at_home, home_positions, palm_pose_at_home, wrist_rotation)
-from .plant import DualArmPlant, arm_model_plant, make_dual_arm_plant
+from .plant import DualArmPlant, arm_model_plant, humanoid_arm_robot, make_dual_arm_plant
 from .sensor import HandForceSensor, add_hand_force_sensors
 
 __all__ = [
@@ -83,6 +83,7 @@ __all__ = [
     "DualArmPlant",
     "make_dual_arm_plant",
     "arm_model_plant",
+    "humanoid_arm_robot",
     "home_positions",
     "wrist_rotation",
     "palm_pose_at_home",

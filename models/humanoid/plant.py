@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,6 +18,8 @@ from pydrake.multibody.tree import (FixedOffsetFrame, Frame, LinearBushingRollPi
 from pydrake.systems.framework import DiagramBuilder
 
 from mpdrake.common.validation import check_plant_time_step
+
+from ..robot import RobotDescription
 
 from .description import (ARM_JOINTS, CB_I_HEIGHT, SIDES, _R_W_RIGHT_PALM_HOME,
                           HumanoidDescription, _axis, _check_side, _mirror, _palm_in_hand,
@@ -256,15 +260,33 @@ def arm_model_plant(description: HumanoidDescription = HumanoidDescription(),
         TypeError: ``description`` is not a :class:`HumanoidDescription`.
         ValueError: ``side`` is neither ``"right"`` nor ``"left"``.
     """
+    return humanoid_arm_robot(description, side).build().plant
+
+
+def _add_torso_and_arm(d: HumanoidDescription, side: str, plant, parser) -> ModelInstanceIndex:
+    _, torso_body = _add_torso(plant, d)
+    return _add_arm(plant, d, side, torso_body)[0]
+
+
+def humanoid_arm_robot(description: HumanoidDescription = HumanoidDescription(),
+                       side: str = "right") -> RobotDescription:
+    """One arm of the humanoid on its welded torso as a
+    :class:`~mpdrake.models.robot.RobotDescription` (built in code; its 4 actuated joints in
+    the order of :data:`ARM_JOINTS`, tool frame the palm): what :func:`arm_model_plant`
+    builds, and what any arm builder of the library takes.
+
+    Raises:
+        TypeError: ``description`` is not a :class:`HumanoidDescription`.
+        ValueError: ``side`` is neither ``"right"`` nor ``"left"``.
+    """
     if not isinstance(description, HumanoidDescription):
-        raise TypeError("arm_model_plant(): description must be a HumanoidDescription, "
+        raise TypeError("humanoid_arm_robot(): description must be a HumanoidDescription, "
                         f"got {type(description).__name__}")
     _check_side(side)
-    plant = MultibodyPlant(time_step=0.0)
-    _, torso_body = _add_torso(plant, description)
-    _add_arm(plant, description, side, torso_body)
-    plant.Finalize()
-    return plant
+    return RobotDescription(name=f"{side}_arm",
+                            add_model=functools.partial(_add_torso_and_arm, description, side),
+                            tool_frame=f"{side}_palm",
+                            home=tuple(home_positions(description)))
 
 
 # --- force "sensor" --------------------------------------------------------------------------
