@@ -124,31 +124,28 @@ class ControllerModel:
 
 def _payload_frame(truth: RobotDescription, model: RobotDescription, frame: str
                    ) -> tuple[str, tuple]:
-    """Where the model puts a payload held at ``frame`` of the truth: that frame, or, when
-    the model lacks it (the hand left out), the frame the hand is attached to, at the
-    offset the truth has between the two."""
-    built = model.build(finalize=False)
-    try:
-        built.frame(frame)
-        return frame, (0.0, 0.0, 0.0)
-    except ValueError:
-        pass
+    """Where the model puts a payload held at ``frame`` of the truth. A frame on the rigid
+    base of an attached hand is expressed in the arm's frame the hand is welded to, the
+    offset composed along the welds (exact, no forward kinematics), so the model holds the
+    payload where the truth does whether or not it models the hand (``gripper=False``);
+    any other frame is used as it is."""
     sim = truth.build()
     target = sim.frame(frame)
     for attachment in truth.attachments:
-        if target.model_instance() == sim.attachments.get(attachment.robot.name):
-            child = attachment.robot
-            base = (sim.frame(child.base) if child.base is not None else None)
-            if base is not None and base.body().index() == target.body().index():
-                # Composed along the welds (exact: no forward kinematics round-off).
-                X_PC = RigidTransform(RollPitchYaw(attachment.pose[3:]), attachment.pose[:3])
-                X_PT = X_PC @ base.GetFixedPoseInBodyFrame().inverse() @ \
-                    target.GetFixedPoseInBodyFrame()
-            else:  # a frame on a moving part of the hand: where it is at the default pose
-                X_PT = sim.plant.CalcRelativeTransform(sim.plant.CreateDefaultContext(),
-                                                       sim.frame(attachment.frame), target)
+        if target.model_instance() != sim.attachments.get(attachment.robot.name):
+            continue
+        child = attachment.robot
+        base = sim.frame(child.base) if child.base is not None else None
+        if base is not None and base.body().index() == target.body().index():
+            X_PC = RigidTransform(RollPitchYaw(attachment.pose[3:]), attachment.pose[:3])
+            X_PT = X_PC @ base.GetFixedPoseInBodyFrame().inverse() @ \
+                target.GetFixedPoseInBodyFrame()
             return attachment.frame, tuple(X_PT.translation())
-    raise ValueError(f"the controller's model has no frame {frame!r} to hold the payload")
+        if not model.attachments:  # a frame on a moving part of a hand the model lacks
+            X_PT = sim.plant.CalcRelativeTransform(sim.plant.CreateDefaultContext(),
+                                                   sim.frame(attachment.frame), target)
+            return attachment.frame, tuple(X_PT.translation())
+    return frame, (0.0, 0.0, 0.0)
 
 
 #: Deniša et al. 2016's set-up: "Kuka's dynamical model" of the robot with its hand; what it

@@ -11,11 +11,13 @@ that configure them and the handles they return.
 - the dual-arm coupling loop (``build_dual_arm``, ``coupling_response``; Gams et al. 2015);
 - the soft arm under its planner or its CPG (``build_soft_arm_planner``,
   ``build_soft_arm_cpg``, ``add_soft_arm``; Oikonomou et al. 2023);
-- wearable-device teleoperation of Baxter (``build_teleop``; Fang et al. 2019);
+- wearable-device teleoperation of Baxter (``build_teleop``; Fang et al. 2019) and its
+  velocity-mode PID servo loop on any arm (``build_velocity_teleop``);
 - the sensorless hand (``build_hand_world``, ``identify_friction``), the KR AGILUS under RSI
   (``build_agilus_rsi``) and the ball-swapping world (``build_ball_swap_world``; the thesis
   "Dexterous Manipulation with a Robotic Hand");
-- parts every world may use: joint friction (``add_joint_friction``,
+- parts every world may use: a disturbance or momentum observer with its glue on any plant
+  (``add_observer``), a Meshcat replay (``record_replay``), joint friction (``add_joint_friction``,
   ``add_piecewise_friction``), a weld grasp (``WeldGrasp``), and ``connections(diagram)``,
   a diagram's wiring as text.
 """
@@ -40,7 +42,9 @@ from mpdrake.diagrams.soft_arm import SoftArmPorts, add_soft_arm
 from mpdrake.diagrams.soft_arm_cpg import SoftArmCpgWorld, build_soft_arm_cpg
 from mpdrake.diagrams.soft_arm_planner import SoftArmPlannerWorld, build_soft_arm_planner
 from mpdrake.diagrams.replay import offline_meshcat, record_replay
-from mpdrake.diagrams.teleop import TeleopDiagram, TeleopSettings, build_teleop
+from mpdrake.diagrams.observers import ObserverHandle, add_observer
+from mpdrake.diagrams.teleop import (TeleopDiagram, TeleopSettings, build_teleop,
+                                     build_velocity_teleop)
 
 __all__ = [
     # arms driven by DMPs and CMPs (Deniša et al. 2016)
@@ -55,12 +59,12 @@ __all__ = [
     "add_soft_arm", "SoftArmPorts", "build_soft_arm_cpg", "SoftArmCpgWorld",
     "build_soft_arm_planner", "SoftArmPlannerWorld",
     # teleoperation of Baxter (Fang et al. 2019)
-    "build_teleop", "TeleopDiagram", "TeleopSettings",
+    "build_teleop", "TeleopDiagram", "TeleopSettings", "build_velocity_teleop",
     # the hand, the KR AGILUS and ball swapping (the Dexterous Manipulation thesis)
     "build_hand_world", "HandWorld", "HandWorldOptions", "identify_friction",
     "FrictionIdentification", "build_agilus_rsi", "AgilusRsi", "build_ball_swap_world",
     "BallSwapWorld",
     # parts of any world
     "add_joint_friction", "add_piecewise_friction", "JointFriction", "WeldGrasp",
-    "connections", "record_replay", "offline_meshcat",
+    "connections", "record_replay", "offline_meshcat", "add_observer", "ObserverHandle",
 ]

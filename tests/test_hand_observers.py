@@ -99,7 +99,7 @@ def test_compensation_holds_the_hand_against_gravity(model):
     for compensate in (True, False):
         world = build_hand_world(HandWorldOptions(
             reference=ref, truth_friction=None, compensate=compensate, kp=1e-9, kd=1e-9,
-            mass_error=0.0, momentum_observer=False))
+            mass_error=0.0, momentum_observer=False), HandDescription())
         simulator = Simulator(world.diagram)
         initialize(world, simulator)
         simulator.AdvanceTo(0.3)

@@ -10,6 +10,9 @@ experiments here do not touch anything.
 Each joint gets a SAP PD-controlled actuator (``JointActuator.set_controller_gains``,
 discrete plants only) so that a joint servo is the plant's implicit PD on its
 ``desired_state`` input, with gravity compensation added on the ``actuation`` input.
+
+``baxter_robot()`` is the arm as a ``RobotDescription`` (the URDF text, welded by its torso),
+the kind of description every world builder takes; ``make_baxter_plant`` builds from it.
 """
 
 from __future__ import annotations
@@ -18,18 +21,19 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import SceneGraph
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import (AddMultibodyPlantSceneGraph, DiscreteContactApproximation,
-                                     MultibodyPlant)
+from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import Frame, ModelInstanceIndex, PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
 
 from mpdrake.common.validation import check_plant_time_step
 
-from .description import BAXTER_JOINTS, BAXTER_LINKS, HAND_OFFSET, RIGHT_ARM_MOUNT
+from ..dynamics_errors import DynamicsErrors
+from ..robot import RobotDescription
+from .description import (BAXTER_JOINTS, BAXTER_LINKS, HAND_OFFSET, RIGHT_ARM_MOUNT,
+                          baxter_home_position)
 
 __all__ = ["BAXTER_MODEL_NAME", "BaxterPlant", "SERVO_GAINS", "baxter_urdf",
-           "make_baxter_plant"]
+           "baxter_robot", "make_baxter_plant"]
 
 BAXTER_MODEL_NAME = "baxter"
 
@@ -88,6 +92,17 @@ def baxter_urdf() -> str:
     return "".join(parts)
 
 
+def baxter_robot(*, errors: DynamicsErrors | None = None) -> RobotDescription:
+    """Baxter's right arm as a ``RobotDescription``: the URDF text of :func:`baxter_urdf`
+    (its transmissions give the 7 actuators, with the URDF's effort limits), the torso
+    welded at the world origin, tool frame ``right_hand`` (the flange), home
+    ``baxter_home_position()``; ``errors``: what the controller's model gets wrong."""
+    return RobotDescription(
+        name=BAXTER_MODEL_NAME, text=baxter_urdf(), file_type="urdf", base="torso",
+        actuated=tuple(j.name for j in BAXTER_JOINTS), tool_frame="right_hand",
+        home=tuple(float(q) for q in baxter_home_position()), errors=errors)
+
+
 @dataclass(frozen=True)
 class BaxterPlant:
     """What :func:`make_baxter_plant` built."""
@@ -109,14 +124,10 @@ def make_baxter_plant(*, time_step: float = 0.0, builder: DiagramBuilder | None 
     ``plant.get_desired_state_input_port(arm)``). ``builder``: add the plant with a
     ``SceneGraph`` (for visualisation); None makes a stand-alone plant."""
     time_step = check_plant_time_step(time_step, "make_baxter_plant")
-    if builder is None:
-        plant, scene_graph = MultibodyPlant(time_step=time_step), None
-    else:
-        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
-    if time_step > 0:
+    built = baxter_robot().build(time_step=time_step, builder=builder, finalize=False)
+    plant, arm, scene_graph = built.plant, built.instance, built.scene_graph
+    if time_step > 0:  # the PD-controlled actuators are SAP's
         plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
-    (arm,) = Parser(plant).AddModelsFromString(baxter_urdf(), "urdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", arm))
     if servo and time_step > 0:
         for joint, (p, d) in zip(BAXTER_JOINTS, SERVO_GAINS):
             actuator = plant.GetJointActuatorByName(f"{joint.name}_motor", arm)

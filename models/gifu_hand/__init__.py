@@ -9,6 +9,8 @@ gears are stated assumptions (``models/README.md``, section ``gifu_hand``).
 * :func:`hand_model_plant`: the controller's continuous model with the errors of an
   identified model (link masses and centres of mass off by ±10 %).
 * :func:`coupling_matrices`: S (v = S v_m) and B (motor torques on their joints).
+* :func:`gifu_hand_robot`: the hand as a ``RobotDescription`` (what ``build_hand_world`` and
+  every world builder take), its identified model's errors a ``HandModelErrors``.
 * ``objects``: the rigid block, the force-sensing plate, the ball and the box.
 
 Example::
@@ -23,8 +25,11 @@ Example::
 
 from .description import ACTUATED, COUPLED, FINGERS, JOINTS, HandDescription, coupling_matrices
 from .objects import add_ball, add_fixed_bar, add_fixed_block, add_free_box
-from .plant import HandPlant, add_hand, hand_model_plant, make_hand_plant, model_errors
+from .plant import (HandPlant, add_hand, hand_model_plant, link_inertia, make_hand_plant,
+                    model_errors)
+from .robot import GIFU_TIPS, HandModelErrors, gifu_hand_robot
 
 __all__ = ["ACTUATED", "COUPLED", "FINGERS", "JOINTS", "HandDescription", "coupling_matrices",
            "HandPlant", "add_hand", "hand_model_plant", "make_hand_plant", "model_errors",
+           "link_inertia", "GIFU_TIPS", "HandModelErrors", "gifu_hand_robot",
            "add_ball", "add_fixed_bar", "add_fixed_block", "add_free_box"]

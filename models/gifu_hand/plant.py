@@ -47,6 +47,23 @@ def _phalanx_inertia(mass: float, length: float, radius: float) -> SpatialInerti
         mass, [length / 2, 0.0, 0.0], RotationalInertia(axial, transverse, transverse))
 
 
+def link_inertia(d: HandDescription, finger: str, i: int, scale_m: float = 1.0,
+                 scale_c: float = 1.0) -> SpatialInertia:
+    """The spatial inertia of ``finger``'s link i + 1 (0: the abduction link, a small solid
+    sphere; 1-3: the phalanges, solid cylinders), its mass times ``scale_m`` and its centre
+    of mass times ``scale_c`` (an identified model's errors; the unit inertia about the
+    link origin kept). The one formula both the built plants and ``HandModelErrors`` use."""
+    mass, r = d.link_masses[i], d.link_radius
+    if i == 0:
+        return SpatialInertia.MakeFromCentralInertia(
+            mass * scale_m, [0.0, 0.0, 0.0], RotationalInertia(
+                *(3 * [0.4 * mass * scale_m * r ** 2])))
+    nominal = _phalanx_inertia(mass, d.phalanx_lengths(finger)[i - 1], r)
+    return SpatialInertia(mass * scale_m, nominal.get_com() * scale_c,
+                          UnitInertia(*np.diag(nominal.CalcRotationalInertia()
+                                               .CopyToFullMatrix3()) / mass))
+
+
 def _geometry(plant, body, X_BG, shape, name, color) -> None:
     if not plant.geometry_source_is_registered():
         return
@@ -77,18 +94,8 @@ def _add_finger(plant, d: HandDescription, instance, palm: RigidBody, finger: st
     base = plant.AddFrame(FixedOffsetFrame(f"{finger}_base", palm.body_frame(), X_PB))
     bodies, parent_frame = [], base
     for i in range(4):
-        mass, length = d.link_masses[i], (0.0 if i == 0 else lengths[i - 1])
-        scale_m, scale_c = errors.get(f"{finger}_link{i + 1}", (1.0, 1.0))
-        if i == 0:
-            inertia = SpatialInertia.MakeFromCentralInertia(
-                mass * scale_m, [0.0, 0.0, 0.0], RotationalInertia(
-                    *(3 * [0.4 * mass * scale_m * r ** 2])))
-        else:
-            nominal = _phalanx_inertia(mass, length, r)
-            inertia = SpatialInertia(mass * scale_m, nominal.get_com() * scale_c,
-                                     UnitInertia(*np.diag(nominal.CalcRotationalInertia()
-                                                          .CopyToFullMatrix3())
-                                                 / mass))
+        length = 0.0 if i == 0 else lengths[i - 1]
+        inertia = link_inertia(d, finger, i, *errors.get(f"{finger}_link{i + 1}", (1.0, 1.0)))
         body = plant.AddRigidBody(f"{finger}_link{i + 1}", instance, inertia)
         axis = j1_axis if i == 0 else [0.0, -1.0, 0.0]
         limits = j1_limits if i == 0 else d.flexion_limits

@@ -20,11 +20,13 @@ class DynamicsCompensation(LeafSystem):
     q = S θ, v = S θ̇; τ_g is Drake's gravity generalized force (so −τ_g is the G(θ) of
     eq (3)).  ``gravity``, ``coriolis`` False or ``friction`` None leave a term out (the
     friction identification runs with T_gr + T_cc only).  The thesis omits the inertia
-    term, the joint accelerations being negligible; so does this block.
+    term, the joint accelerations being negligible; so does this block.  ``parameters``: a
+    Context of ``plant`` holding the model's parameters (``RobotPlant.context()``, an
+    identified model's errors); None: the plant's defaults.
     """
 
     def __init__(self, plant: MultibodyPlant, S, friction=None, *, gravity: bool = True,
-                 coriolis: bool = True) -> None:
+                 coriolis: bool = True, parameters=None) -> None:
         super().__init__()
         self._plant = plant
         self._S = check_coupling(plant, S, "DynamicsCompensation")
@@ -35,7 +37,7 @@ class DynamicsCompensation(LeafSystem):
         self._friction, self._gravity, self._coriolis = friction, gravity, coriolis
         self.state_input = self.DeclareVectorInputPort("state", 2 * n)
         self._model = declare_motor_context_cache(self, plant, self._S, self.state_input,
-                                                  "DynamicsCompensation")
+                                                  "DynamicsCompensation", parameters)
         self.compensation_output = self.DeclareVectorOutputPort(
             "compensation", n, self._calc, prerequisites_of_calc={self.state_input.ticket()})
 

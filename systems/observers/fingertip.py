@@ -24,9 +24,10 @@ class FingertipForce(LeafSystem):
     e.g. a ``DisturbanceObserver``'s), output ``force`` (3 per finger, world frame) =
     (J_fᵀ)⁺ T_ext,f for each finger f: the force the environment applies at the fingertip
     point (eq (10)).  J_f: the translational Jacobian of ``tips[f]``'s origin w.r.t. v,
-    times S, restricted to the finger's motors ``columns[f]``."""
+    times S, restricted to the finger's motors ``columns[f]``.  ``parameters``: a Context of
+    ``plant`` with the model's parameters (None: the plant's defaults)."""
 
-    def __init__(self, plant: MultibodyPlant, S, tips, columns) -> None:
+    def __init__(self, plant: MultibodyPlant, S, tips, columns, *, parameters=None) -> None:
         super().__init__()
         self._plant = plant
         self._S = check_coupling(plant, S, "FingertipForce")
@@ -37,7 +38,7 @@ class FingertipForce(LeafSystem):
         self.position_input = self.DeclareVectorInputPort("position", n)
         self.external_torque_input = self.DeclareVectorInputPort("external_torque", n)
         self._model = declare_motor_context_cache(self, plant, self._S, self.position_input,
-                                                  "FingertipForce")
+                                                  "FingertipForce", parameters)
         self.force_output = self.DeclareVectorOutputPort(
             "force", 3 * len(self._tips), self._calc,
             prerequisites_of_calc={self.position_input.ticket(),

@@ -16,7 +16,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from mpdrake.common.validation import check_positive
 
-from .motor_model import check_coupling, check_vector_input, declare_motor_context_cache
+from .motor_model import (check_coupling, check_vector_input, declare_motor_context_cache,
+                          model_parameters)
 
 
 class MomentumObserver(LeafSystem):
@@ -26,10 +27,11 @@ class MomentumObserver(LeafSystem):
     ``PiecewiseFriction`` for τ_f (None: no friction term).  Discrete at ``time_step``
     with the integral by forward Euler; state [∫…; p(0)], p(0) taken from the first sample
     (``initialize``).  Cᵀ q̇ = Ṁ q̇ − C q̇, with Ṁ q̇ from a directional difference of M along
-    q̇ (Drake gives C q̇ but not C itself)."""
+    q̇ (Drake gives C q̇ but not C itself).  ``parameters``: a Context of ``plant`` with the
+    model's parameters (``RobotPlant.context()``; None: the plant's defaults)."""
 
     def __init__(self, plant: MultibodyPlant, S, gain: float, time_step: float = 2e-3,
-                 friction=None) -> None:
+                 friction=None, *, parameters=None) -> None:
         super().__init__()
         self._plant = plant
         self._S = check_coupling(plant, S, "MomentumObserver")
@@ -40,12 +42,13 @@ class MomentumObserver(LeafSystem):
         self.state_input = self.DeclareVectorInputPort("state", 2 * n)
         self.torque_input = self.DeclareVectorInputPort("torque", n)
         self._model = declare_motor_context_cache(self, plant, self._S, self.state_input,
-                                                  "MomentumObserver")
+                                                  "MomentumObserver", parameters)
+        probe = model_parameters(plant, parameters, "MomentumObserver")
         # A second model Context for the directional difference of M (scratch, in the
         # block's Context so clones stay independent).
         self._probe = self.DeclareCacheEntry(
             "probe_context", ValueProducer(
-                allocate=lambda: AbstractValue.Make(plant.CreateDefaultContext()),
+                allocate=lambda: AbstractValue.Make(probe.Clone()),
                 calc=lambda context, value: None),
             prerequisites_of_calc={self.nothing_ticket()})
         self._x = self.DeclareDiscreteState(BasicVector(np.zeros(2 * n)))

@@ -5,7 +5,8 @@ that uses it, following the block's motor-state input [θ; θ̇] (2 n_m)."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem, ValueProducer
 
 from mpdrake.common.plant_context import declare_plant_context_cache
 
@@ -20,16 +21,44 @@ def check_coupling(plant, S: np.ndarray, owner: str) -> np.ndarray:
 
 
 def declare_motor_context_cache(system: LeafSystem, plant, S: np.ndarray,
-                                state_input: InputPort, owner: str) -> CacheEntry:
+                                state_input: InputPort, owner: str,
+                                parameters=None) -> CacheEntry:
     """A cache entry holding a Context of ``plant`` at q = S θ, v = S θ̇ for the motor state
     [θ; θ̇] on ``state_input`` (or q = S θ alone when the input has n entries); NaN or inf
-    on it raises ValueError naming ``owner``."""
+    on it raises ValueError naming ``owner``. ``parameters``: a Context of ``plant`` whose
+    parameters (an identified model's masses, ``RobotPlant.context()``) the cached one
+    copies; None: the plant's defaults."""
     n = S.shape[1]
     positions_only = state_input.size() == n
     def state_map(x):
         return S @ x if positions_only else np.concatenate([S @ x[:n], S @ x[n:]])
-    return declare_plant_context_cache(system, plant, state_input, owner,
-                                       state_map=state_map, positions_only=positions_only)
+    if parameters is None:
+        return declare_plant_context_cache(system, plant, state_input, owner,
+                                           state_map=state_map, positions_only=positions_only)
+    model_context = model_parameters(plant, parameters, owner)
+    set_state = plant.SetPositions if positions_only else plant.SetPositionsAndVelocities
+
+    def calc(context, value) -> None:
+        x = check_vector_input(state_input, context, owner)
+        set_state(value.get_mutable_value(), state_map(x))
+
+    return system.DeclareCacheEntry(
+        f"{state_input.get_name()}_model_context",
+        ValueProducer(allocate=lambda: AbstractValue.Make(model_context.Clone()), calc=calc),
+        prerequisites_of_calc={state_input.ticket()})
+
+
+def model_parameters(plant, parameters, owner: str):
+    """A private copy of ``parameters`` (a Context of ``plant``), or the plant's default
+    Context for None; a Context of another system raises ValueError naming ``owner``."""
+    if parameters is None:
+        return plant.CreateDefaultContext()
+    try:
+        plant.ValidateContext(parameters)
+    except (RuntimeError, TypeError):
+        raise ValueError(f"{owner}: parameters must be a Context of the model plant "
+                         "(e.g. RobotPlant.context())") from None
+    return parameters.Clone()
 
 
 def check_vector_input(port: InputPort, context, owner: str) -> np.ndarray:
