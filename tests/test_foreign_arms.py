@@ -172,3 +172,54 @@ def test_a_cpg_oscillates_one_joint_with_its_amplitude(name):
     assert abs(amplitude - 0.2) < 0.01 * 0.2
     others = np.delete(q[late], 1, axis=1)
     assert np.abs(others - np.delete(np.array(robot.home), 1)).max() < 2e-3
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+@pytest.mark.parametrize("kind", ["momentum", "disturbance"])
+def test_the_observers_estimate_a_known_torque_on_the_arm(name, kind):
+    """A constant joint torque τ_ext (2 N·m on the second joint, −1 N·m on the fourth)
+    enters the plant's applied generalized force while Drake's inverse dynamics, which does
+    not know it, holds the arm at home. With the exact model both observers of
+    ``add_observer`` read it: the momentum observer (De Luca and Mattone 2003) from the
+    whole model, the disturbance observer (the thesis' eqs (7)-(9)) from the applied torque
+    minus the gravity compensation the loop knows (fed as ``compensation``). After 0.5 s
+    (50 time constants of the 100 rad/s cut-off) within 1 % of the torque's size; a wrong
+    joint mapping or sign, or a missing compensation, misses by the whole torque."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.controllers import InverseDynamics, InverseDynamicsController
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+    from mpdrake.diagrams.observers import add_observer
+    robot = ARMS[name]()
+    n, home = robot.n_dof, np.array(robot.home)
+    builder = DiagramBuilder()
+    sim = robot.build(time_step=1e-3, builder=builder)
+    plant, model = sim.plant, robot.model()
+    idc = builder.AddSystem(InverseDynamicsController(model.plant, [900.0] * n, [0.0] * n,
+                                                      [60.0] * n, False))
+    target = builder.AddSystem(ConstantVectorSource(np.concatenate([home, np.zeros(n)])))
+    builder.Connect(target.get_output_port(), idc.get_input_port_desired_state())
+    builder.Connect(plant.get_state_output_port(), idc.get_input_port_estimated_state())
+    builder.Connect(idc.get_output_port_control(), plant.get_actuation_input_port())
+    tau = np.zeros(n)
+    tau[1], tau[3] = 2.0, -1.0
+    push = builder.AddSystem(ConstantVectorSource(tau))
+    builder.Connect(push.get_output_port(), plant.get_applied_generalized_force_input_port())
+    compensation = None
+    if kind == "disturbance":  # T_i = applied − the loop's gravity compensation
+        gravity = builder.AddSystem(InverseDynamics(
+            model.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        builder.Connect(plant.get_state_output_port(), gravity.get_input_port_estimated_state())
+        compensation = gravity.get_output_port_generalized_force()
+    observer = add_observer(builder, plant, sim, kind, model=model, compensation=compensation)
+    log = LogVectorOutput(observer.estimate, builder, 1e-3)
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), home)
+    if kind == "momentum":
+        observer.system.initialize(observer.system.GetMyMutableContextFromRoot(context))
+    simulator.AdvanceTo(0.8)
+    estimate = log.FindLog(context)
+    late = estimate.sample_times() > 0.5
+    error = np.abs(estimate.data()[:, late].T - tau).max()
+    assert error < 0.01 * np.abs(tau).max(), error
