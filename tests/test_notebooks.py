@@ -251,3 +251,22 @@ def test_ball_swapping(run_notebook):
     # one joint rocks in the scripted cycle: the first component carries it all
     assert number_after(text, "variance share of PC1 [%]:") > 99.0
     assert images(nb) >= 4
+
+
+def test_bring_your_own_robot(run_notebook):
+    """Every method on a Panda and an Allegro hand from example-robot-data; the bounds are
+    those of tests/test_foreign_arms.py and tests/test_hand_any_robot.py, where each is
+    justified."""
+    nb = run_notebook("bring_your_own_robot.ipynb")
+    text = printed(nb)
+    assert "actuated joints: 7" in text and "converted to OBJ" in text  # the loader's notes
+    assert "controller.actuation → plant.actuation" in text               # the wiring shown
+    assert 0 <= number_after(text, "DMP tracking error [mrad]:") < 2.0
+    robot, task, cmp = (number_after(text, f"{a} tool error [mm]:") for a in ("robot", "task",
+                                                                             "cmp"))
+    assert cmp < 0.5 * task < 0.25 * robot  # Deniša et al. 2016 Table I's ordering at 50
+    assert 0 <= number_after(text, "ProMP via-point error [mrad]:") < 2.0
+    assert 0 <= number_after(text, "CPG amplitude error [%]:") < 1.0
+    for observer in ("disturbance", "momentum"):
+        assert abs(number_after(text, f"{observer} observer on joint_1.0 [N·m]:") - 0.05) \
+            < 0.02 * 0.05
