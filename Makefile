@@ -10,14 +10,15 @@ QUIET_PIP := PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip 
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet --upgrade "pip==26.3.1"
 
-$(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(QUIET_PIP) -e .
+# constraints.txt pins every installed version to those the results were made with.
+$(VENV)/.installed: pyproject.toml constraints.txt | $(BIN)/python
+	$(QUIET_PIP) -c constraints.txt -e .
 	touch $@
 
-$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(QUIET_PIP) -e ".[test]"
+$(VENV)/.installed-test: pyproject.toml constraints.txt | $(BIN)/python
+	$(QUIET_PIP) -c constraints.txt -e ".[test]"
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed

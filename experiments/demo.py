@@ -120,20 +120,9 @@ CAMERA_TARGET = np.array([0.05, 0.0, 0.5])
 
 
 def _start_meshcat():
-    """A Meshcat that only records the replay: Drake's "listening at http://..." line is
-    silenced, since that server is gone when the demo ends (the HTML file is what remains)."""
-    import logging
-
-    from pydrake.geometry import Meshcat, MeshcatParams
-    params = MeshcatParams()
-    params.host = "localhost"
-    logger = logging.getLogger("drake")  # pydrake routes Drake's log through this logger
-    level = logger.level
-    logger.setLevel(logging.WARNING)
-    try:
-        meshcat = Meshcat(params)
-    finally:
-        logger.setLevel(level)
+    """A Meshcat that only records the replay (``offline_meshcat``), its camera on the arm."""
+    from mpdrake.diagrams.replay import offline_meshcat
+    meshcat = offline_meshcat()
     meshcat.SetCameraPose(CAMERA_IN_WORLD, CAMERA_TARGET)
     return meshcat
 
