@@ -22,7 +22,7 @@ from harness import interleaved_rounds, real_time_factor, report_rates, run_part
 
 def _world(kind: str):
     from mpdrake.diagrams.hand import HandWorldOptions, build_hand_world, closing_reference
-    from mpdrake.experiments.hand_common import bar_under_finger, closing_targets
+    from mpdrake.diagrams.hand_objects import bar_under_finger, closing_targets
     from mpdrake.models.gifu_hand import HandDescription, add_fixed_bar
     from mpdrake.systems.admittance import AdmittanceParameters
     from mpdrake.systems.friction import hand_truth_friction

@@ -8,7 +8,7 @@ the three approaches: 5 learning runs + 120 executions, run as a two-stage sweep
 
 A ``Setup`` says what the run assumes: the controller's model (the paper's, with the hand and
 identified-parameter errors, or the "unmodelled hand" ablation), the real robot's error floor
-(``error_floor.ErrorFloor``, off by default) and the learning gain. Three experiments use it:
+(``diagrams.error_floor.ErrorFloor``, off by default) and the learning gain. Three experiments use it:
 ``cmp-table1`` (the paper's set-up), ``cmp-table1-floor`` (with the error floor on) and
 ``cmp-table1-unmodelled-hand`` (the ablation); ``cmp_learning_gain`` sweeps the gain.
 """
@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from mpdrake.diagrams.cmp_arm import PAPER_MODEL, UNMODELLED_HAND, World
+from mpdrake.diagrams.error_floor import EXECUTION, LEARNING, PAPER_FLOOR, ErrorFloor
 from mpdrake.sweep import Stage, Sweep
 from mpdrake.systems.cmp.io import load_cmp, save_cmp
 from mpdrake.systems.dmp.fit import fit_dmp
@@ -30,7 +31,6 @@ from mpdrake.systems.dmp.fit import fit_dmp
 from . import summary as report
 from .cmp_execution import (DWELL, LEARNING_STIFFNESS, PLACE_TOLERANCE, ToolKinematics, execute,
                             learn_pick_and_place_cmp)
-from .error_floor import EXECUTION, LEARNING, PAPER_FLOOR, ErrorFloor
 from .pick_place import pick_place_demo
 from .table1_result import APPROACHES, LABELS, MASSES, PAPER_MEAN, STIFFNESSES, Table1Result
 from .worker_cache import per_thread

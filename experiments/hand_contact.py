@@ -23,11 +23,12 @@ from pydrake.systems.analysis import Simulator
 from mpdrake.diagrams.hand import (HandWorldOptions, TIME_STEP, build_hand_world,
                                    closing_reference, initialize)
 from mpdrake.diagrams.hand_identify import identify_friction
+from mpdrake.diagrams.hand_objects import bar_under_finger, closing_targets
 from mpdrake.models.gifu_hand import ACTUATED, HandDescription, add_fixed_bar
 from mpdrake.systems.admittance import AdmittanceParameters
 
 from . import summary as report
-from .hand_common import THESIS, bar_under_finger, closing_targets
+from .summary import DEXTEROUS_THESIS as THESIS
 
 NAME = "hand-contact"
 PLOTTED = ("index_j3", "little_j2")      # the thesis' Figs. 8 and 9

@@ -25,11 +25,12 @@ from pydrake.trajectories import PiecewisePolynomial
 from mpdrake.diagrams.hand import (FINGER_COLUMNS, HandWorldOptions, TIME_STEP,
                                    build_hand_world, initialize)
 from mpdrake.diagrams.hand_identify import identify_friction
+from mpdrake.diagrams.hand_objects import plate_under
 from mpdrake.models.gifu_hand import ACTUATED, FINGERS, HandDescription, add_fixed_block
 from mpdrake.systems.observers import fingertip_forces
 
 from . import summary as report
-from .hand_common import THESIS, plate_under
+from .summary import DEXTEROUS_THESIS as THESIS
 
 NAME = "hand-force-estimate"
 PRESSING = ("index", "little")

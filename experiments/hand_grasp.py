@@ -29,7 +29,7 @@ from mpdrake.models.gifu_hand import ACTUATED, HandDescription, add_ball, add_fr
 from mpdrake.systems.admittance import AdmittanceParameters
 
 from . import summary as report
-from .hand_common import THESIS
+from .summary import DEXTEROUS_THESIS as THESIS
 
 NAME = "hand-grasp"
 #: (k [N·m/rad], b [N·m·s/rad]), chosen before running: soft k = kp/20, stiff k = kp/4, both

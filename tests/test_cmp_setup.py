@@ -15,7 +15,7 @@ from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, UNMODELLED_HAND, World, arm_m
 from mpdrake.experiments.cmp_collision import downward_dmp
 from mpdrake.experiments.cmp_execution import (DWELL, PLACE_TOLERANCE, ToolKinematics, execute,
                                                score)
-from mpdrake.experiments.error_floor import EXECUTION, LEARNING, PAPER_FLOOR, ErrorFloor
+from mpdrake.diagrams.error_floor import EXECUTION, LEARNING, PAPER_FLOOR, ErrorFloor
 from mpdrake.experiments.pick_place import T_END, T_RELEASE, pick_place_demo
 from mpdrake.models import PERTURBED_BODIES, DynamicsErrors, SoftSlab, lwr4_home_position
 from mpdrake.systems.cmp import Schedule, learn_cmp

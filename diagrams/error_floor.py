@@ -1,5 +1,6 @@
-"""The real robot's error floor, as options of the pick-and-place experiments: what a physical
-LWR-4 adds to a simulation whose only unmodelled dynamics are friction and parameter errors.
+"""A real robot's error floor, as options of a CMP arm world (``diagrams.cmp_arm.World``): what
+a physical arm (the LWR-4 of Deniša et al. 2016, or a user's) adds to a simulation whose only
+unmodelled dynamics are friction and parameter errors.
 
 - a loop latency: the controller sees the joint state ``sensing_delay`` s late and the drives
   apply its torque ``actuation_delay`` s late (a 1 kHz torque interface is one cycle each
@@ -16,6 +17,10 @@ Every run draws its own realisation from ``numpy.random.default_rng`` of the flo
 ``random_state`` and the run's identity (learning or execution, mass, stiffness or learning
 gain): the same run gets the same numbers in every process, and the three controllers of one
 Table I cell meet the same robot (common random numbers, so their difference is theirs).
+
+Use: ``floor.world(mass, floor.rng(EXECUTION, mass, stiffness))`` is the ``World`` of one run;
+pass ``torque_noise=floor.torque_noise`` and the learning run's ``rng`` to
+``systems.cmp.learn_cmp``.
 """
 
 from __future__ import annotations
@@ -58,6 +63,7 @@ class ErrorFloor:
 
     @property
     def active(self) -> bool:
+        """Whether any option is on (``random_state`` aside)."""
         return any(getattr(self, f.name) for f in fields(self) if f.name != "random_state")
 
     def rng(self, kind: int, mass: float, gain: float) -> np.random.Generator:
@@ -89,3 +95,5 @@ class ErrorFloor:
 #: object's mass ±5 %, the object placed within ±5 mm.
 PAPER_FLOOR = ErrorFloor(sensing_delay=1e-3, actuation_delay=1e-3, torque_noise=0.1,
                          friction_variation=0.2, mass_variation=0.05, grasp_offset=0.005)
+
+__all__ = ["ErrorFloor", "PAPER_FLOOR", "LEARNING", "EXECUTION"]
