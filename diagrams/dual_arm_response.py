@@ -1,5 +1,6 @@
 """The measured response of the dual-arm loop to the follower's coupling term, the data the
-ILC gains of Gams, Ude and Morimoto 2015 are chosen from (``experiments.dual_arm_ilc``).
+ILC gains of Gams, Ude and Morimoto 2015 are chosen from (``systems.coupling.gains``;
+``coupling_calibration`` gives it as the plain data those functions take).
 
 With the learning and the online feedback off (C = 0), the follower's coupling input gets a
 feedforward along the direction that moves its palm in z,
@@ -99,4 +100,29 @@ def coupling_response(arm: DualArm, harmonics=(0, 1, 2, 3), *, force: bool = Fal
     return (out, out_force) if force else out
 
 
-__all__ = ["coupling_response", "palm_z_jacobian"]
+def coupling_calibration(arm: DualArm, harmonics=(0, 1, 2, 3), *, force: bool | None = None
+                         ) -> dict:
+    """The measured responses of ``coupling_response`` (the static one always included) and
+    ‖J_z‖², as the plain data ``systems.coupling.gains`` takes: {"jz_norm2": m²/rad²,
+    "response": {"k": [re, im]} (s), "dmp": {"alpha_z", "beta_z", "omega"} of the follower's
+    DMP}, and with ``force`` (default: when the arm logs the hand's wrench, i.e. was built with
+    ``error="force"``) "force_response": {"k": [re, im]} (N·s/m) and "spring": the stiffness
+    −P_F(0)/P(0) the force sensor sees per metre of relative z error (N/m)."""
+    harmonics = tuple(sorted(set(int(k) for k in harmonics) | {0}))
+    if force is None:
+        force = "wrench" in arm.logs
+    Jz = palm_z_jacobian(arm)
+    response, force_response = coupling_response(arm, harmonics, force=True) if force else \
+        (coupling_response(arm, harmonics), None)
+    plain = lambda r: {str(k): [p.real, p.imag] for k, p in r.items()}  # noqa: E731
+    system = arm.follower.primitive.system
+    out = {"jz_norm2": float(Jz @ Jz), "response": plain(response),
+           "dmp": {"alpha_z": float(system.alpha_z), "beta_z": float(system.beta_z),
+                   "omega": float(arm.follower.primitive.tempo)}}
+    if force_response is not None:
+        out.update(force_response=plain(force_response),
+                   spring=force_response[0].real / response[0].real)
+    return out
+
+
+__all__ = ["coupling_calibration", "coupling_response", "palm_z_jacobian"]

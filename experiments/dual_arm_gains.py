@@ -1,6 +1,8 @@
-"""The gains of the dual-arm ILC (Gams, Ude and Morimoto 2015, eqs (5)-(9) and (7)) from the
-loop's measured response, and the per-epoch contraction eq (7) predicts from it; used by
-``experiments.dual_arm_ilc`` (and its notebook and benchmark).
+"""The dual-arm experiment's choice of the ILC gains (Gams, Ude and Morimoto 2015, eqs (5)-(9)
+and (7)) and its calibration on the humanoid; used by ``experiments.dual_arm_ilc`` (and its
+notebook and benchmark). The design and the predictions are the library's
+(``mpdrake.systems.coupling.gains``: ``ilc_gains``, ``predicted_rates``, ``commanded_response``,
+``velocity_gain_scan``), the measurement ``diagrams.dual_arm_response.coupling_calibration``.
 
 Gains, chosen before any learning from the loop's structure and its measured response
 (``diagrams.dual_arm_response.coupling_response``, run first: one reference epoch and one
@@ -49,25 +51,22 @@ from __future__ import annotations
 
 import copy
 import functools
-import math
 
 import numpy as np
 
-LOOP_GAIN = 0.25           # g = C k1 K_z ‖J_z‖² P(0)
-VELOCITY_GAIN = 0.5        # b = C k2 K_z
-RAISED_VELOCITY_GAIN = 2.0
-VELOCITY_GAIN_SCAN = (0.0, 0.5, 2.0, 4.0, 8.0, 12.0)   # b of ``velocity_gain_scan``
-CUTOFF_HARMONIC = 2.0      # Q-filter cut-off, × Ω
+from mpdrake.systems.coupling.gains import (CUTOFF_HARMONIC, K_Z, LOOP_GAIN, RAISED_VELOCITY_GAIN,
+                                            VELOCITY_GAIN, VELOCITY_GAIN_SCAN, commanded_response,
+                                            ilc_gains, predicted_rates, velocity_gain_scan)
+
+gains = ilc_gains  # the experiment's name for the design
 OMEGA = 4 * np.pi
-K_Z = 5000.0               # N/m
 CALIBRATION_PERIODS = 2.0  # ν of the calibration's epochs
 
 
 def calibration(periods: float = CALIBRATION_PERIODS, harmonics=(0, 1, 2, 3),
                 description=None, beta_z: float | None = None) -> dict:
-    """The loop's measured responses (``coupling_response``, on the arm built for eq (9),
-    whose plant is the same) and ‖J_z‖², as plain data: {"jz_norm2": m²/rad², "response":
-    {k: [re, im]} (s), "force_response": {k: [re, im]} (N·s/m), "spring": K_z (N/m)}.
+    """The loop's measured responses (``coupling_calibration``, on the arm built for eq (9),
+    whose plant is the same) and ‖J_z‖², as plain data (``systems.coupling.gains``).
     Deterministic, so it is measured once per process and arguments (a copy is returned).
     ``beta_z``: DMPs with that β_z (α_z = 4 β_z) instead of the preset's."""
     return copy.deepcopy(_calibration(float(periods), tuple(int(k) for k in harmonics),
@@ -77,102 +76,18 @@ def calibration(periods: float = CALIBRATION_PERIODS, harmonics=(0, 1, 2, 3),
 @functools.lru_cache(maxsize=8)
 def _calibration(periods: float, harmonics: tuple, description, beta_z) -> dict:
     from mpdrake.diagrams.dual_arm import build_dual_arm
-    from mpdrake.diagrams.dual_arm_response import coupling_response, palm_z_jacobian
+    from mpdrake.diagrams.dual_arm_response import coupling_calibration
     from mpdrake.models.humanoid import HumanoidDescription
 
     from .dual_arm_demo import fit_arm_dmp
 
-    harmonics = tuple(sorted(set(harmonics) | {0}))  # the static response sets the gains
     description = description or HumanoidDescription()
     with_box = description.box  # no box, no hand-box springs to measure a force with
     arm = build_dual_arm(fit_arm_dmp("right", periods, beta_z=beta_z),
                          fit_arm_dmp("left", periods, beta_z=beta_z),
                          error="force" if with_box else "position", periods=periods,
                          description=description)
-    Jz = palm_z_jacobian(arm)
-    response, force = coupling_response(arm, harmonics, force=True) if with_box else \
-        (coupling_response(arm, harmonics), None)
-    plain = lambda r: {str(k): [p.real, p.imag] for k, p in r.items()}  # noqa: E731
-    system = arm.follower.primitive.system
-    out = {"jz_norm2": float(Jz @ Jz), "response": plain(response),
-           "dmp": {"alpha_z": float(system.alpha_z), "beta_z": float(system.beta_z),
-                   "omega": float(arm.follower.primitive.tempo)}}
-    if force is not None:
-        out.update(force_response=plain(force), spring=force[0].real / response[0].real)
-    return out
-
-
-def gains(calib: dict, *, velocity_gain: float = 0.0, L_factor: float = 1.0,
-          q_filter: bool = True, force_gain: float = 1.0) -> dict:
-    """The gains (module docstring) as plain data: k1, k2, K_s, K_f, Q, L, C, cutoff."""
-    k1, K_z = 1.0, K_Z
-    static = calib["response"]["0"][0]
-    if not static > 0:
-        raise ValueError(f"the measured static response must be > 0, got {static} s")
-    C = LOOP_GAIN / (k1 * K_z * calib["jz_norm2"] * static)
-    return {"k1": k1, "k2": velocity_gain / (C * K_z), "stiffness": [K_z] * 3 + [25.0] * 3,
-            "force_gain": [float(force_gain)] * 6, "Q": 0.99, "L": L_factor * C, "C": C,
-            "cutoff": CUTOFF_HARMONIC * OMEGA if q_filter else None}
-
-
-def commanded_response(calib: dict, w: float) -> complex:
-    """The follower DMP's own answer to its coupling term at frequency w (rad/s), in s:
-    ẏ = Ω z + u (eq (3)) and Ω⁻¹ ż = α_z (β_z (g − y) − z) (eq (1)) give
-
-        Y(s) / U(s) = (s + Ω α_z) / (s² + Ω α_z s + Ω² α_z β_z),
-
-    so a coupling a J_zᵀ/‖J_z‖² moves the *commanded* palm z by Y a (Y(0) = 1/(Ω β_z)): the
-    response without the arm's servo and the box, which ``calibration``'s measured P has."""
-    d = calib["dmp"]
-    s, W = 1j * w, d["omega"]
-    return (s + W * d["alpha_z"]) / (s * s + W * d["alpha_z"] * s + W * W * d["alpha_z"] * d["beta_z"])
-
-
-def predicted_rates(calib: dict, spec_gains: dict, error: str = "position", *,
-                    velocity: str = "measured") -> dict:
-    """Eq (7)'s per-epoch contraction at each measured harmonic from the measured responses,
-    |Q(kΩ)| |1 − L G| / |1 + C G| with G = K_z (k1 ‖J_z‖² + i kΩ k2) P(kΩ) for eqs (5)/(6),
-    G = k1 K_f ‖J_z‖² P_F(kΩ) + K_z i kΩ k2 P(kΩ) for eq (9) (z only).
-
-    ``velocity="commanded"`` predicts the reading of eq (6) we did not build: its velocity
-    difference taken from the two DMPs' commanded velocities (what the paper's kinematic
-    simulation would measure) instead of the palms', i.e. the velocity term's i kΩ k2 P(kΩ)
-    replaced by i kΩ k2 Y(kΩ) (``commanded_response``: no servo lag, no box), the algebraic
-    loop u → ẏ → e → u solved exactly, as 1 + C G does."""
-    from mpdrake.systems.coupling.ilc import IlcGains
-
-    if velocity not in ("measured", "commanded"):
-        raise ValueError(f"velocity must be 'measured' or 'commanded', got {velocity!r}")
-    ilc = IlcGains(Q=spec_gains["Q"], L=spec_gains["L"], C=spec_gains["C"],
-                   cutoff=spec_gains["cutoff"])
-    out = {}
-    K_z, K_f, k1, k2 = spec_gains["stiffness"][2], spec_gains["force_gain"][2], \
-        spec_gains["k1"], spec_gains["k2"]
-    for k, (re, im) in calib["response"].items():
-        w, P = int(k) * OMEGA, complex(re, im)
-        Pv = P if velocity == "measured" else commanded_response(calib, w)
-        if error == "force":
-            G = k1 * K_f * calib["jz_norm2"] * complex(*calib["force_response"][k]) + \
-                K_z * 1j * w * k2 * Pv
-        else:
-            G = K_z * (k1 * calib["jz_norm2"] * P + 1j * w * k2 * Pv)
-        q = ilc.Q if ilc.cutoff is None else \
-            ilc.Q / math.sqrt(1 + (w / ilc.cutoff) ** (2 * ilc.filter_order)) ** 2
-        out[k] = float(q * abs(1 - ilc.L * G) / abs(1 + ilc.C * G))
-    return out
-
-
-def velocity_gain_scan(calib: dict, gains_b=VELOCITY_GAIN_SCAN) -> dict:
-    """The contraction eq (7) predicts at Ω for eq (6) over velocity gains b = C k2 K_z, with
-    the palms' measured velocities (this world's eq (6)) and with the DMPs' commanded ones
-    (``predicted_rates(velocity="commanded")``): {"b": [...], "measured": [...],
-    "commanded": [...]}. b = 0 is eq (5)."""
-    out = {"b": [float(b) for b in gains_b], "measured": [], "commanded": []}
-    for b in gains_b:
-        g = gains(calib, velocity_gain=b)
-        for reading in ("measured", "commanded"):
-            out[reading].append(predicted_rates(calib, g, velocity=reading)["1"])
-    return out
+    return coupling_calibration(arm, harmonics, force=with_box)
 
 
 __all__ = ["calibration", "gains", "predicted_rates", "commanded_response",

@@ -10,6 +10,8 @@ the coupling-term source and the current-iteration ILC update.
   eqs (7), (17) for the follower ``Dmp``'s ``coupling`` input;
 - ``ilc``: the update of eq (7) between epochs (with an optional Q-filter) and its
   regression onto the DP kernels;
+- ``gains``: the choice of C, L, Q, k1, k2, K_s, K_f from a loop's measured response and
+  eq (7)'s predicted contraction per harmonic (``ilc_gains``, ``predicted_rates``);
 - ``palm_kinematics``: ``PalmKinematics``, both frames' poses and their velocity
   difference, for logs.
 
@@ -23,6 +25,7 @@ A follower loop: plant state → ``CouplingFeedbackError.joint_error`` →
 from .coupling_source import CouplingTermSource
 from .feedback_error import (TASK_AXES, Z_ONLY, CouplingErrors, CouplingFeedbackError,
                              damped_pseudo_inverse, follower_velocity_indices)
+from .gains import commanded_response, ilc_gains, predicted_rates, velocity_gain_scan
 from .ilc import IlcGains, IlcUpdate, ilc_feedforward, ilc_update, regress_coupling
 from .palm_kinematics import PalmKinematics
 from mpdrake.common.quaternion import (orientation_error, quaternion_conjugate, quaternion_exp,
@@ -31,6 +34,7 @@ from mpdrake.common.quaternion import (orientation_error, quaternion_conjugate, 
 __all__ = ["CouplingFeedbackError", "CouplingErrors", "CouplingTermSource", "IlcGains",
            "PalmKinematics",
            "IlcUpdate", "ilc_feedforward", "ilc_update", "regress_coupling",
+           "ilc_gains", "predicted_rates", "commanded_response", "velocity_gain_scan",
            "damped_pseudo_inverse", "follower_velocity_indices", "TASK_AXES", "Z_ONLY",
            "orientation_error", "quaternion_conjugate", "quaternion_exp", "quaternion_log",
            "quaternion_multiply", "rotation_vector"]
