@@ -1,4 +1,5 @@
-"""Executing the pick-and-place with one of Deniša et al.'s three approaches, and learning CMPs.
+"""Executing the pick-and-place with one of Deniša et al.'s three approaches, and learning CMPs;
+the score (eq (43) and the placement) is the library's ``systems.cmp.score``.
 
 One execution: the arm starts at the pick, grasps at T_GRASP, carries the object, arrives at
 the place at T_ARRIVE, dwells there for DWELL = T_RELEASE − T_ARRIVE (the demonstration holds
@@ -18,10 +19,7 @@ errors, so success at any threshold follows from it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from pydrake.multibody.tree import FrameIndex
 
 from mpdrake.diagrams.cmp_arm import (PAPER_MODEL, TRUTH_ARM, CmpArm, ControllerModel, World,
                                       build_cmp_arm)
@@ -29,6 +27,8 @@ from mpdrake.diagrams.grasp import payload_pose_for_grasp
 from mpdrake.models import make_lwr4_plant, payload_in_grasp_frame
 from mpdrake.systems.cmp import (CompliantMovementPrimitive, Schedule, ScheduledRun, learn_cmp,
                                  run_schedule)
+from mpdrake.systems.cmp import score as score_module
+from mpdrake.systems.cmp.score import Execution, score_pick_and_place
 from mpdrake.systems.dmp.primitive import DmpPrimitive
 
 from .pick_place import T_ARRIVE, T_END, T_GRASP, T_RELEASE
@@ -39,66 +39,17 @@ PLACE_TOLERANCE = 0.03  # m, the placement threshold: half the object's 60 mm fo
 LEARNING_STIFFNESS = 2000.0  # Nm/rad: the "high gains" of eq (24), the top of Table I's range
 
 
-class ToolKinematics:
-    """Forward kinematics of a frame of the arm + gripper (default the TCP, ``grasp_frame``)
-    for joint-position arrays."""
+class ToolKinematics(score_module.ToolKinematics):
+    """The library's ``ToolKinematics`` on the simulated LWR-4 and gripper (``TRUTH_ARM``),
+    with where the payload rests when the hand holds it."""
 
     def __init__(self, frame: str = "grasp_frame") -> None:
-        self.plant = make_lwr4_plant(TRUTH_ARM).plant  # the simulated arm and gripper
-        self.context = self.plant.CreateDefaultContext()
-        if not self.plant.HasFrameNamed(frame):
-            known = sorted({self.plant.get_frame(FrameIndex(i)).name()
-                            for i in range(self.plant.num_frames())} - {""})
-            raise ValueError(f"unknown robot frame {frame!r}; the arm and gripper have: "
-                             f"{', '.join(known)}")
-        self.frame = self.plant.GetFrameByName(frame)
-
-    def positions(self, q: np.ndarray) -> np.ndarray:
-        """(T, 7) joint positions → (T, 3) grasp-frame positions in the world."""
-        out = np.empty((len(q), 3))
-        for k, qk in enumerate(q):
-            self.plant.SetPositions(self.context, qk)
-            out[k] = self.frame.CalcPoseInWorld(self.context).translation()
-        return out
+        super().__init__(make_lwr4_plant(TRUTH_ARM).plant, frame)
 
     def payload_place(self, q_place: np.ndarray) -> np.ndarray:
         """Where the payload is when the hand holds it at ``q_place``."""
         return payload_pose_for_grasp(self.plant, self.context, q_place,
                                       payload_in_grasp_frame()).translation()
-
-
-@dataclass
-class Execution:
-    """One run: e_m (m), success, and the traces that explain it."""
-
-    approach: str
-    stiffness: float
-    mass: float
-    max_error: float
-    grasped: bool
-    place_error: float  # m, the released object at rest vs its demonstrated place
-    dwell_error: float  # m, the largest distance of the held object from it during the dwell
-    t: np.ndarray
-    tcp_error: np.ndarray  # (T, 3) p_a − p_d
-    phase: np.ndarray
-    actuation: np.ndarray
-    feedback: np.ndarray
-    model: np.ndarray | None  # f_dynamic, when the controller has a model
-    wall: float
-
-    @property
-    def placement_error(self) -> float:
-        """The larger of the dwell and the rest errors (m): success needs it <= threshold."""
-        return max(self.place_error, self.dwell_error)
-
-    def succeeded(self, threshold: float = PLACE_TOLERANCE) -> bool:
-        """Grasped, held within ``threshold`` of the place through the dwell, and resting
-        there after the release (see the module's docstring)."""
-        return self.grasped and self.placement_error <= threshold
-
-    @property
-    def success(self) -> bool:
-        return self.succeeded()
 
 
 # The pick-and-place of one execution, for ``run_schedule`` and ``learn_cmp``.
@@ -108,23 +59,13 @@ PICK_AND_PLACE = Schedule(T_END + SETTLE, ((T_GRASP, "grasp", CmpArm.close_hand)
 
 def score(arm, run: ScheduledRun, kinematics: ToolKinematics,
           place: np.ndarray | None = None) -> Execution:
-    """e_m (eq (43)) over [0, T_END] and the success of one pick-and-place run. ``place``:
-    where the object is to be set down (default: where the hand holds it at the DMP's goal)."""
-    traces = run.traces
-    t, q, q_ref = traces["t"], traces["state"][:, :7], traces["reference"][:, :7]
-    inside = t <= T_END + 1e-9
-    tcp_error = kinematics.positions(q[inside]) - kinematics.positions(q_ref[inside])
-    payload = traces["payload"][:, 4:7]  # free body state: [quaternion, xyz, ...]
+    """e_m (eq (43)) over [0, T_END] and the success of one pick-and-place run
+    (``score_pick_and_place``). ``place``: where the object is to be set down (default: where
+    the hand holds it at the DMP's goal)."""
     if place is None:
         place = kinematics.payload_place(arm.dmp.primitive.goal)
-    dwell = (t >= T_RELEASE - DWELL - 1e-9) & (t <= T_RELEASE + 1e-9)
-    place_error = float(np.linalg.norm(payload[-1] - place))
-    dwell_error = float(np.linalg.norm(payload[dwell] - place, axis=1).max())
-    return Execution(arm.approach, float(arm.controller.stiffness[0]),
-                     float(arm.world.payload_mass), float(np.linalg.norm(tcp_error, axis=1).max()),
-                     bool(run.results["grasp"]), place_error, dwell_error, t[inside], tcp_error,
-                     traces["phase"][:, 0], traces["actuation"], traces["feedback"],
-                     traces.get("model"), run.wall)
+    return score_pick_and_place(arm, run, kinematics, place, end=T_END, release=T_RELEASE,
+                                dwell=DWELL, tolerance=PLACE_TOLERANCE, n_joints=7)
 
 
 def execute(dmp: DmpPrimitive, approach: str, stiffness: float, mass: float, *,

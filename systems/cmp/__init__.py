@@ -21,6 +21,7 @@ from .generaliser_source import CmpGeneraliserSource
 from .impedance import CompliantImpedanceController, damping_for, select_model
 from .io import load_cmp, save_cmp
 from .learning import Schedule, ScheduledRun, learn_cmp, run_schedule
+from .score import Execution, ToolKinematics, score_pick_and_place, tracking_error
 from .torque_primitive import CompliantMovementPrimitive, TorquePrimitive
 from .torque_source import TorquePrimitiveSource
 
@@ -28,4 +29,5 @@ __all__ = ["fit_cmp", "fit_torque_primitive", "task_torques", "CompliantImpedanc
            "damping_for", "select_model", "load_cmp", "save_cmp", "Schedule", "ScheduledRun",
            "learn_cmp", "run_schedule", "CompliantMovementPrimitive", "TorquePrimitive",
            "TorquePrimitiveSource", "CmpDatabase", "CmpGeneraliser", "CmpLayout",
-           "CmpGeneraliserSource", "save_generaliser", "load_generaliser", "GeneralisedDmp"]
+           "CmpGeneraliserSource", "save_generaliser", "load_generaliser", "GeneralisedDmp",
+           "ToolKinematics", "tracking_error", "Execution", "score_pick_and_place"]
