@@ -18,13 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
+from mpdrake.diagrams.hand_path import execute_hand_path, joint_positions_at
+from mpdrake.models.baxter import make_baxter_plant
 from mpdrake.progress import Progress
 from mpdrake.systems.skills import (RotationInvariantDmp, Skill, SkillLibrary, dtw_distance,
                                     load_library, save_library)
 
 from . import summary as report
-from .teleop_runs import (demonstration, device_settings, execute_hand_path, fang_2019,
-                          joint_positions_at, teleoperate)
+from .teleop_runs import demonstration, device_settings, fang_2019, teleoperate
 
 NAME = "hello"
 PEOPLE, QUICK_PEOPLE = 5, 2
@@ -111,7 +112,8 @@ def run(out_dir: str | Path = "out/hello", *, quick: bool = False, random_state:
     times = np.arange(len(path_all)) * dt
     viewer = _meshcat(people) if meshcat else None
     with Progress(1, "hello waves", enabled=progress) as bar:
-        executed = execute_hand_path(times, path_all, joint_positions_at(ri.start, q[0]),
+        executed = execute_hand_path(make_baxter_plant, times, path_all,
+                                     joint_positions_at(make_baxter_plant, ri.start, q[0]),
                                      meshcat=viewer)
         bar.step(f"{n} people")
     goal_errors = np.array([np.linalg.norm(executed[w][-1] - g) for w, g in zip(waves, goals)])

@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from mpdrake.diagrams.hand_path import execute_hand_path, joint_positions_at
+from mpdrake.models.baxter import make_baxter_plant
 from mpdrake.progress import Progress
 from mpdrake.systems.dmp.fit import fit_dmp
 from mpdrake.systems.skills import (RotationInvariantDmp, Skill, SkillLibrary, dtw_distance,
@@ -37,8 +39,7 @@ from mpdrake.systems.skills import (RotationInvariantDmp, Skill, SkillLibrary, d
 from . import summary as report
 from mpdrake.systems.teleop.device import ImuErrors
 
-from .teleop_runs import (demonstration, device_settings, execute_hand_path, fang_2019,
-                          joint_positions_at, teleoperate)
+from .teleop_runs import demonstration, device_settings, fang_2019, teleoperate
 
 NAME = "skill-library"
 SKILLS = ("angle", "cshape", "sshape", "worm", "hello")
@@ -196,10 +197,10 @@ def _table(names, errors, device, rng, path, rows, traces, joint_rms, fit_warnin
                 s, g, q0, template = start, goal, q[0], hand
             else:
                 s, g = new_start_goal(start, goal)
-                q0 = joint_positions_at(s, q[0])
+                q0 = joint_positions_at(make_baxter_plant, s, q[0])
                 template = skill.cartesian.transform(hand, s, g)
             t_rep, Y = skill.reproduce(s, g, dt=float(t[1] - t[0]))
-            executed = execute_hand_path(t_rep, Y, q0)
+            executed = execute_hand_path(make_baxter_plant, t_rep, Y, q0)
             rows.append(Row(name, case, dtw_distance(100 * template, 100 * executed),
                             similarity(template, executed), device,
                             similarity(template, executed, scale=1.0)))

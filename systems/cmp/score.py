@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpdrake.common.kinematics import frame_positions
+
 from .learning import ScheduledRun
 
 
@@ -51,14 +53,7 @@ class ToolKinematics:
         if q.ndim != 2 or q.shape[1] != self.n or not np.all(np.isfinite(q)):
             raise ValueError(f"ToolKinematics.positions: q must be (T, {self.n}) finite joint "
                              f"positions, got shape {q.shape}")
-        out = np.empty((len(q), 3))
-        for k, qk in enumerate(q):
-            if self.instance is None:
-                self.plant.SetPositions(self.context, qk)
-            else:
-                self.plant.SetPositions(self.context, self.instance, qk)
-            out[k] = self.frame.CalcPoseInWorld(self.context).translation()
-        return out
+        return frame_positions(self.plant, self.frame, q, self.context, self.instance)
 
 
 def tracking_error(kinematics: ToolKinematics, q: np.ndarray, q_ref: np.ndarray
