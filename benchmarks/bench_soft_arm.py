@@ -64,12 +64,14 @@ def _arm_world(kind: str, knowledge=None):
     from mpdrake.models.soft_arm import SoftArmDescription
     if kind == "cpg":
         from mpdrake.diagrams.soft_arm_cpg import build_soft_arm_cpg
-        from mpdrake.experiments.soft_arm_cpg_common import (plan_ellipse, plan_to_targets,
-                                                             rest_ticks, table2_ellipses)
+        from mpdrake.diagrams.soft_arm_mpd2p import plan_ellipse, plan_to_targets
+        from mpdrake.experiments.soft_arm_cpg_common import ellipse_period, table2_ellipses
+        from mpdrake.experiments.soft_arm_ellipse import SETTLE
         from mpdrake.systems.cpg.from_plan import gains_for
-        targets = plan_to_targets(plan_ellipse(knowledge, table2_ellipses(knowledge)[1], 12))
+        targets = plan_to_targets(plan_ellipse(knowledge, table2_ellipses(knowledge)[1], 12,
+                                               period=ellipse_period(knowledge), settle=SETTLE))
         return Simulator(build_soft_arm_cpg(knowledge.description, [(0.0, targets)],
-                                            gains_for(targets), rest_ticks(knowledge)).diagram)
+                                            gains_for(targets), knowledge.rest_ticks()).diagram)
     if kind == "planner":
         from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
         from mpdrake.experiments.soft_arm_ellipse import circle_points

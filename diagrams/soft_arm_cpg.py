@@ -2,8 +2,7 @@
 ``CpgNetwork`` → the six servos → tendons → arm → tracker, logged.
 
 ``build_soft_arm_cpg`` takes the rhythm(s) as CPG targets; ``plan_to_targets`` in
-``mpdrake.experiments.soft_arm_cpg_common`` makes them from a ProMP plan (ProMP plan → FFT →
-CPG). The CPG starts at rest on the arm's present motor positions with zero amplitude, so a
+``diagrams.soft_arm_mpd2p`` makes them from a ProMP plan (ProMP plan → FFT → CPG). The CPG starts at rest on the arm's present motor positions with zero amplitude, so a
 run can start anywhere in the workspace and grows into its rhythm.
 """
 

@@ -1,18 +1,13 @@
-"""What both soft-arm experiments share (Oikonomou et al. 2023): the demonstration plan at
-full and quick size, recording the library, and the two offline-trained I-SSGPR modules."""
+"""What the soft-arm experiments share (Oikonomou et al. 2023): the demonstration plan at full
+and quick size and the sizes of the library and of the I-SSGPR modules; the learning is the
+library's ``diagrams.soft_arm_knowledge.learn_soft_arm_knowledge``."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
-
-from mpdrake.diagrams.soft_arm_demos import Demonstration, record_directed_demonstrations
+from mpdrake.diagrams.soft_arm_knowledge import (SoftArmKnowledge, learn_soft_arm_knowledge,
+                                                 pretension_ticks)
 from mpdrake.models.soft_arm import SoftArmDescription
 from mpdrake.systems.promp.directed import DirectedDemoPlan
-from mpdrake.systems.promp.library import PrimitiveLibrary, learn_library
-from mpdrake.systems.ssgpr.hyper import train_issgpr
-from mpdrake.systems.ssgpr.issgpr import Issgpr, IssgprState
 
 from . import summary as report
 
@@ -28,8 +23,7 @@ PRETENSION_N = 3.0  # N on every cable at the straight rest, assumed
 
 
 def demo_plan(description: SoftArmDescription, quick: bool) -> DirectedDemoPlan:
-    pretension = description.taut_ticks + PRETENSION_N / (
-        description.cable_stiffness * description.meters_per_tick)
+    pretension = pretension_ticks(description, PRETENSION_N)
     if quick:
         return DirectedDemoPlan(tuple(description.tendon_angles()), pretension, n_lines=3,
                                 n_demos=3, duration=3.0, hold=0.5, settle=1.0)
@@ -37,49 +31,18 @@ def demo_plan(description: SoftArmDescription, quick: bool) -> DirectedDemoPlan:
                             n_demos=5, duration=3.0, hold=1.0, settle=2.0)
 
 
-@dataclass(frozen=True, eq=False)
-class SoftArmKnowledge:
-    """The planner's knowledge base: the library and the offline-trained I-SSGPR modules
-    (z: (x, y) ↦ z; ik: (x, y, z) ↦ six motor positions), and the data they came from."""
-
-    description: SoftArmDescription
-    plan: DirectedDemoPlan
-    demos: tuple[Demonstration, ...]
-    library: PrimitiveLibrary
-    z_model: Issgpr
-    z_state: IssgprState
-    ik_model: Issgpr
-    ik_state: IssgprState
-
-    def dataset(self) -> tuple[np.ndarray, np.ndarray]:
-        """D_pod: every recorded (tip (N, 3), ticks (N, 6)) pair."""
-        return (np.vstack([d.tip for d in self.demos]), np.vstack([d.ticks for d in self.demos]))
-
-    def z_of(self, xy) -> np.ndarray:
-        """A feasible z for each (x, y) (the first I-SSGPR module)."""
-        xy = np.atleast_2d(xy)
-        return self.z_model.predict(self.z_state, xy[:, :2])[:, 0]
-
-
 def learn_knowledge(quick: bool, *, random_state: int = 0, show_progress: bool = False,
                     description: SoftArmDescription = SoftArmDescription()) -> SoftArmKnowledge:
-    """Record the directed demonstrations, learn the library, train both I-SSGPR modules
-    offline (hyperparameters by marginal likelihood on the same data)."""
+    """The experiments' knowledge base: ``learn_soft_arm_knowledge`` with ``demo_plan`` and
+    the sizes above."""
     plan = demo_plan(description, quick)
-    demos = record_directed_demonstrations(description, plan, random_state=random_state,
-                                           show_progress=show_progress)
-    library = learn_library(demos, n_basis=N_BASIS, info={
+    return learn_soft_arm_knowledge(description, plan, n_basis=N_BASIS,
+                                    n_frequencies=N_FREQUENCIES, random_state=random_state,
+                                    show_progress=show_progress, info={
         "paper": "Oikonomou et al. 2023", "directions": "x+, x-, y+, y-",
         "lines": plan.n_lines, "demos_per_primitive": plan.n_demos,
         "d_ref_s": plan.duration, "task": "tip x, y, z [m]", "actuation": "6 motors [ticks]"})
-    tip, ticks = (np.vstack([d.tip for d in demos]), np.vstack([d.ticks for d in demos]))
-    z_model, z_state = train_issgpr(tip[:, :2], tip[:, 2:], n_frequencies=N_FREQUENCIES,
-                                    random_state=random_state)
-    ik_model, ik_state = train_issgpr(tip, ticks, n_frequencies=N_FREQUENCIES,
-                                      random_state=random_state + 1)
-    return SoftArmKnowledge(description, plan, tuple(demos), library, z_model, z_state,
-                            ik_model, ik_state)
 
 
-__all__ = ["OIKONOMOU_2023", "SoftArmKnowledge", "learn_knowledge", "demo_plan",
-           "N_FREQUENCIES", "N_BASIS"]
+__all__ = ["OIKONOMOU_2023", "learn_knowledge", "demo_plan", "N_FREQUENCIES", "N_BASIS",
+           "PRETENSION_N"]

@@ -21,12 +21,15 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from mpdrake.diagrams.soft_arm_knowledge import SoftArmKnowledge
+from mpdrake.diagrams.soft_arm_mpd2p import (Ellipse, ellipse_path_error, execute_cpg,
+                                             plan_ellipse, plan_to_targets, tip_features)
 from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
 
 from . import summary as report
-from .soft_arm_common import OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
-from .soft_arm_cpg_common import (PAPER_EXECUTED, PAPER_TABLE2, Ellipse, ellipse_path_error, execute_cpg,
-                                  plan_ellipse, plan_to_targets, table2_ellipses, tip_features)
+from .soft_arm_common import OIKONOMOU_2023, learn_knowledge
+from .soft_arm_cpg_common import PAPER_EXECUTED, PAPER_TABLE2, ellipse_period, table2_ellipses
+from .soft_arm_ellipse import SETTLE
 
 NAME = "soft-arm-cpg"
 OFFSET_MAX, PHASE_MAX = 0.015, 0.15          # m, rad
@@ -121,7 +124,7 @@ class SoftArmCpgResult(report.Reported):
 
 def run_case(knowledge: SoftArmKnowledge, k: int, n: int, *, random_state: int = 0) -> CpgCase:
     desired = table2_ellipses(knowledge)[k]
-    plan = plan_ellipse(knowledge, desired, n)
+    plan = plan_ellipse(knowledge, desired, n, period=ellipse_period(knowledge), settle=SETTLE)
     targets = plan_to_targets(plan)
     period, settle = plan.period, 2.0 + SETTLE_PERIODS * plan.period
     out = execute_cpg(knowledge, [(0.0, targets)], settle + MEASURED_PERIODS * period,

@@ -15,13 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
+from mpdrake.diagrams.soft_arm_knowledge import SoftArmKnowledge, mean_tip_speed
 from mpdrake.diagrams.soft_arm_planner import build_soft_arm_planner
 from mpdrake.systems.composition.plan import task_plan
+from mpdrake.systems.composition.scores import path_distance, point_errors
 from mpdrake.systems.composition.segmentation import periodic_phases
 
 from . import summary as report
-from .soft_arm_common import OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
-from .soft_arm_metrics import path_distance, point_errors
+from .soft_arm_common import OIKONOMOU_2023, learn_knowledge
 
 NAME = "soft-arm-ellipse"
 RADIUS = 0.08            # m, the paper's trajectory 1 (Table 2: amplitudes 0.080 m)
@@ -110,10 +111,8 @@ class EllipseResult(report.Reported):
 
 
 def primitive_speed(knowledge: SoftArmKnowledge) -> float:
-    """The library's mean tip speed: mean path length / d_ref."""
-    lengths = [np.linalg.norm(np.diff(p.mean_path(200)[:, :2], axis=0), axis=1).sum()
-               for p in knowledge.library.primitives]
-    return float(np.mean(lengths) / knowledge.library.d_ref)
+    """The library's mean tip speed: mean path length / d_ref (``mean_tip_speed``)."""
+    return mean_tip_speed(knowledge.library)
 
 
 def circle_points(knowledge: SoftArmKnowledge, n: int, periods: int):

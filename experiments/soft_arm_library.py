@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from mpdrake.diagrams.soft_arm_knowledge import SoftArmKnowledge
 from mpdrake.systems.promp.io import load_library, save_library
 from mpdrake.systems.promp.library import DIRECTIONS
 
 from . import summary as report
-from .soft_arm_common import N_FREQUENCIES, OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
+from .soft_arm_common import N_FREQUENCIES, OIKONOMOU_2023, learn_knowledge
 
 NAME = "soft-arm-library"
 PAPER_Z_MM = (3.5, 1.4)

@@ -19,12 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
+from mpdrake.diagrams.soft_arm_knowledge import SoftArmKnowledge
+from mpdrake.diagrams.soft_arm_mpd2p import plan_ellipse, plan_to_targets
 from mpdrake.systems.cpg import network
 from mpdrake.systems.cpg.from_plan import gains_for
 
 from . import summary as report
-from .soft_arm_common import OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
-from .soft_arm_cpg_common import plan_ellipse, plan_to_targets, table2_ellipses
+from .soft_arm_common import OIKONOMOU_2023, learn_knowledge
+from .soft_arm_cpg_common import ellipse_period, table2_ellipses
+from .soft_arm_ellipse import SETTLE
 
 NAME = "soft-arm-smoothness"
 COUNTS, QUICK_COUNTS = (4, 8, 12), (4, 12)
@@ -113,7 +116,8 @@ def steady_cpg_command(targets, period: float, rate: float) -> tuple[np.ndarray,
 
 
 def run_case(knowledge: SoftArmKnowledge, n: int) -> SmoothnessCase:
-    plan = plan_ellipse(knowledge, table2_ellipses(knowledge)[1], n)
+    plan = plan_ellipse(knowledge, table2_ellipses(knowledge)[1], n,
+                        period=ellipse_period(knowledge), settle=SETTLE)
     t = plan.window + np.arange(int(round(plan.period * RATE))) / RATE
     promp = np.asarray(plan.actuation(t), float)
     cpg_theta, cpg_rate = steady_cpg_command(plan_to_targets(plan), plan.period, RATE)

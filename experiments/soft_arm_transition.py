@@ -17,11 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from mpdrake.diagrams.soft_arm_knowledge import SoftArmKnowledge
+from mpdrake.diagrams.soft_arm_mpd2p import (execute_cpg, plan_ellipse, plan_to_targets,
+                                             tip_features)
+
 from . import summary as report
 from .soft_arm_cpg import AMPLITUDE_MAX, OFFSET_MAX, PHASE_MAX
-from .soft_arm_common import OIKONOMOU_2023, SoftArmKnowledge, learn_knowledge
-from .soft_arm_cpg_common import (ellipse_period, execute_cpg, plan_ellipse,
-                                  plan_to_targets, table2_ellipses, tip_features)
+from .soft_arm_common import OIKONOMOU_2023, learn_knowledge
+from .soft_arm_cpg_common import ellipse_period, table2_ellipses
+from .soft_arm_ellipse import SETTLE
 
 NAME = "soft-arm-transition"
 SEQUENCE = (1, 2, 3)
@@ -107,7 +111,8 @@ def run(out_dir: str | Path = "out/soft-arm-transition", *, quick: bool = False,
     switch_times = tuple(lead + PERIODS_EACH * period * (i + 1) - 2 * period
                          for i in range(len(SEQUENCE) - 1))
     starts = (0.0,) + switch_times
-    schedule = [(t0, plan_to_targets(plan_ellipse(knowledge, ellipses[k], POINTS)))
+    schedule = [(t0, plan_to_targets(plan_ellipse(knowledge, ellipses[k], POINTS,
+                                                  period=period, settle=SETTLE)))
                 for t0, k in zip(starts, SEQUENCE)]
     end = switch_times[-1] + PERIODS_EACH * period
     out = execute_cpg(knowledge, schedule, end, random_state=random_state)
