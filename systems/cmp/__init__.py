@@ -22,14 +22,15 @@ from .generaliser_source import CmpGeneraliserSource
 from .impedance import CompliantImpedanceController, damping_for, select_model
 from .io import cmp_from_dict, cmp_to_dict, load_cmp, save_cmp
 from .learning import LearningArm, Schedule, ScheduledRun, learn_cmp, run_schedule
+from .score import Execution, ToolKinematics, score_pick_and_place, tracking_error
 from .torque_primitive import CompliantMovementPrimitive, TorquePrimitive
 from .torque_source import TorquePrimitiveSource
 
 __all__ = ["fit_cmp", "fit_torque_primitive", "task_torques", "CompliantImpedanceController",
            "damping_for", "select_model", "load_cmp", "save_cmp", "Schedule", "ScheduledRun",
            "learn_cmp", "run_schedule", "LearningArm", "CompliantMovementPrimitive",
-           "TorquePrimitive",
-           "TorquePrimitiveSource", "CmpDatabase", "CmpGeneraliser", "CmpLayout",
+           "TorquePrimitive", "TorquePrimitiveSource", "CmpDatabase", "CmpGeneraliser", "CmpLayout",
            "CmpGeneraliserSource", "save_generaliser", "load_generaliser", "GeneralisedDmp",
            "query_vector", "cmp_to_dict", "cmp_from_dict", "generaliser_to_dict",
-           "generaliser_from_dict"]
+           "generaliser_from_dict", "ToolKinematics", "tracking_error", "Execution",
+           "score_pick_and_place"]
