@@ -301,3 +301,32 @@ def test_real_description_files_load_with_what_was_done_said():
     assert any("not physical" in n for n in fr.allegro().notes)
     assert any("welds its base" in n for n in fr.ur5().notes)
     assert isinstance(fr.panda(), RobotDescription)
+
+
+def test_an_mjcf_file_loads_with_its_own_actuators(tmp_path):
+    """MJCF passes to Drake's parser unchanged: a two-link arm with two <motor>s has two
+    actuated joints, their gear-free motors as its actuators, and its own mass matrix
+    (a uniform capsule's inertia about the hinge, computed here)."""
+    (tmp_path / "arm.xml").write_text("""<mujoco model="two_link">
+      <worldbody>
+        <body name="upper" pos="0 0 0">
+          <joint name="shoulder" type="hinge" axis="0 1 0"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -0.4" size="0.02" mass="2"/>
+          <body name="lower" pos="0 0 -0.4">
+            <joint name="elbow" type="hinge" axis="0 1 0"/>
+            <geom type="capsule" fromto="0 0 0 0 0 -0.3" size="0.02" mass="1"/>
+          </body>
+        </body>
+      </worldbody>
+      <actuator><motor joint="shoulder"/><motor joint="elbow"/></actuator>
+    </mujoco>""")
+    robot = load_robot(tmp_path / "arm.xml", name="two_link")
+    assert robot.joints == ("shoulder", "elbow") and not any("added" in n for n in robot.notes)
+    built = robot.build()
+    assert built.plant.num_actuators() == 2 and built.plant.num_positions() == 2
+    context = built.plant.CreateDefaultContext()
+    M = built.plant.CalcMassMatrix(context)
+    lower = built.plant.GetBodyByName("lower").default_spatial_inertia()
+    # M[1, 1]: the lower link's inertia about the elbow's y axis.
+    assert M[1, 1] == pytest.approx(lower.CalcRotationalInertia().get_moments()[1], rel=1e-9)
+    assert M[1, 1] > 1.0 * 0.15 ** 2  # at least the point-mass value at its centre
