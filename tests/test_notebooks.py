@@ -201,7 +201,8 @@ def test_every_notebook_is_tested():
     tested = {"dmp_basics.ipynb", "cmp_collision.ipynb", "cmp_pick_and_place.ipynb",
               "dual_arm_ilc.ipynb", "cmp_generalisation.ipynb", "cmp_handle.ipynb",
               "soft_arm_promp.ipynb", "hand_sensorless_grasp.ipynb",
-              "teleop_skill_library.ipynb", "soft_arm_cpg.ipynb", "ball_swapping.ipynb"}
+              "teleop_skill_library.ipynb", "soft_arm_cpg.ipynb", "ball_swapping.ipynb",
+              "bring_your_own_robot.ipynb"}
     assert {p.name for p in NOTEBOOKS} == tested
 
 
