@@ -208,9 +208,9 @@ def _code_cells():
         for k, cell in enumerate(json.loads(path.read_text())["cells"]):
             if cell["cell_type"] == "code":
                 yield f"{path.name} cell {k}", "".join(cell["source"])
-    readme = (ROOT / "README.md").read_text()
-    for k, block in enumerate(re.findall(r"```python\n(.*?)```", readme, re.S)):
-        yield f"README.md python block {k}", block
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for k, block in enumerate(re.findall(r"```python\n(.*?)```", page.read_text(), re.S)):
+            yield f"README {page.name} python block {k}", block
 
 
 def _mpdrake_imports(source: str):
