@@ -217,19 +217,16 @@ def build_cpg_arm(cpg, robot: RobotDescription, joints, *, held_positions=None,
     check_arm(robot)
     layout = robot.build()
     held = layout.home() if held_positions is None else np.asarray(held_positions, float)
-    start = {}
 
     def reference(builder):
         block = builder.AddNamedSystem("cpg", cpg)
         ports = add_cpg_joints(builder, block, layout.plant, joints, held_positions=held)
-        context = block.CreateDefaultContext()
-        theta = block.position_output.Eval(context)
-        q0 = held.copy()
-        q0[ports.position_indices] = theta
-        start["q0"] = q0
         return block, ports.desired_state, ports.desired_acceleration
 
-    arm = build_arm(reference, robot, time_step=time_step, gains=gains, meshcat=meshcat,
-                    log_period=log_period)
-    arm.start = start["q0"]
-    return arm
+    # The start: the held positions with the driven joints at θ(0) of the network's state.
+    start = held.copy()
+    driven = [layout.plant.GetJointByName(name, layout.instance).position_start()
+              for name in ([joints] if isinstance(joints, str) else joints)]
+    start[driven] = cpg.position_output.Eval(cpg.CreateDefaultContext())
+    return build_arm(reference, robot, time_step=time_step, gains=gains, meshcat=meshcat,
+                     log_period=log_period, start=start)

@@ -23,7 +23,7 @@ import numpy as np
 
 from mpdrake.common.atomic_file import replace_atomically
 
-__all__ = ["mesh_vertices", "mesh_faces", "obj_copy", "mesh_cache_dir", "CONVEX_READY"]
+__all__ = ["mesh_vertices", "obj_copy", "mesh_cache_dir", "CONVEX_READY"]
 
 _CONVERTER = "mpdrake-obj-2"
 #: Mesh file types Drake's parser takes as collision geometry as they are.
@@ -175,11 +175,6 @@ def mesh_vertices(path: str | os.PathLike) -> np.ndarray:
         ValueError: the file type is not one of these, or the file holds no vertices.
     """
     return _read(path)[0]
-
-
-def mesh_faces(path: str | os.PathLike) -> np.ndarray:
-    """The triangles (F, 3) of an STL or OBJ mesh (none for COLLADA)."""
-    return _read(path)[1]
 
 
 def obj_copy(path: str | os.PathLike, cache: str | os.PathLike | None = None) -> Path:

@@ -56,11 +56,8 @@ class RobotPlant:
 
     def frame(self, name: str) -> Frame:
         """A frame of the robot or of one of its attachments, by name."""
-        for instance in (self.instance, *self.attachments.values()):
-            if self.plant.HasFrameNamed(name, instance):
-                return self.plant.GetFrameByName(name, instance)
-        raise ValueError(f"{self.description.name}: no frame {name!r} in the robot or its "
-                         f"attachments {sorted(self.attachments)}")
+        return _find_frame(self.plant, self.description.name, self.instance, self.attachments,
+                           name)
 
     @property
     def tool_frame(self) -> Frame:
@@ -126,6 +123,15 @@ class RobotPlant:
                      (self.instance, *self.attachments.values())
                      for b in plant.GetBodyIndices(instance)
                      if plant.get_body(b).default_mass() > 0)
+
+
+def _find_frame(plant, robot: str, instance, attachments: dict, name: str) -> Frame:
+    """The frame ``name`` of the robot's instance or of one of its attachments'."""
+    for owner in (instance, *attachments.values()):
+        if plant.HasFrameNamed(name, owner):
+            return plant.GetFrameByName(name, owner)
+    raise ValueError(f"{robot}: no frame {name!r} in the robot or its attachments "
+                     f"{sorted(attachments)}")
 
 
 def _joint_transform(joint, q: float) -> RigidTransform:
@@ -349,10 +355,7 @@ def build_robot_plant(d, *, time_step: float = 0.0, builder: DiagramBuilder | No
     attachments = {}
 
     def frames(name: str) -> Frame:
-        for owner in (instance, *attachments.values()):
-            if plant.HasFrameNamed(name, owner):
-                return plant.GetFrameByName(name, owner)
-        raise ValueError(f"{d.name}: no frame {name!r} to attach to")
+        return _find_frame(plant, d.name, instance, attachments, name)
 
     for attachment in d.attachments:
         child = attachment.robot
